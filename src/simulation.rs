@@ -62,6 +62,7 @@ impl Simulation {
         let valve = Valve::new(params).map_err(|e| SimError { message: e.0, time: 0.0 })?;
         let mut options = Options::from_nominals(rtol, &valve.nominal());
         options.max_steps = max_steps.max(1) as u64;
+        options.jacobian_pattern = Some(valve.jacobian_pattern());
         let solver = Radau5::new(valve.dim(), options).map_err(|e| SimError { message: e.to_string(), time: 0.0 })?;
         let x = vec![0.0; valve.dim()];
         Ok(Simulation { valve, solver, t: 0.0, x, inputs: Inputs::default(), slopes: Inputs::ZERO, t_inputs: 0.0 })

@@ -17,7 +17,7 @@
 /// First bytes of every serialized state.
 pub const MAGIC: [u8; 8] = *b"FMI2STAT";
 /// Version of this layout; bump on any change of the framing or of a payload encoding.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 /// FNV-1a, 64 bit.
 pub fn fnv1a64(bytes: &[u8]) -> u64 {
@@ -210,8 +210,8 @@ mod tests {
         bad[0] = b'X';
         assert!(unframe(&bad, GUID).unwrap_err().contains("magic"));
         let mut bad = framed;
-        bad[8] = 2;
-        assert!(unframe(&bad, GUID).unwrap_err().contains("version 2"));
+        bad[8] = 7;
+        assert!(unframe(&bad, GUID).unwrap_err().contains("version 7"));
     }
 
     #[test]

@@ -26,6 +26,7 @@ pub mod torque_motor;
 
 mod equilibrium;
 mod layout;
+mod structure;
 #[cfg(test)]
 mod tests;
 

@@ -49,6 +49,15 @@
 //!   persistent failure is reported, as a [`SolverError`], with `t` and `x`
 //!   left at the last accepted step.
 //!
+//! - **Structure.** A system that declares the structure of its Jacobian
+//!   ([`Options::jacobian_pattern`]) gets grouped finite differences (one
+//!   right-hand side per group of columns that share no row, instead of one
+//!   per state) and sparse iteration matrices ([`sparse`]): fill-reducing
+//!   order, static diagonal pivots, the whole elimination precomputed as slot
+//!   triples. A factorisation whose factors grow (a pivot that partial
+//!   pivoting would swap away) falls back to dense LU ([`lu`]) and is counted
+//!   in [`Statistics::dense_fallbacks`].
+//!
 //! The Jacobian comes from [`OdeSystem::jacobian`] when the system provides
 //! one, else from forward differences (see [`Radau5`] for the increment).
 //! Nothing is allocated after [`Radau5::new`].
@@ -81,9 +90,11 @@
 
 mod codec;
 mod error;
+mod iteration;
 pub mod lu;
 mod options;
 mod radau5;
+pub mod sparse;
 mod statistics;
 pub mod test_problems;
 

@@ -39,6 +39,13 @@ pub struct Options {
     /// the small Robertson and van der Pol problems the work stays within
     /// about 10 % of either.
     pub theta_jac: f64,
+    /// Structure of the Jacobian: the `(row, col)` positions where `df_row/dx_col`
+    /// may be nonzero (any order, repeats allowed), or `None` for a dense
+    /// Jacobian. With a structure, finite-difference Jacobians perturb groups of
+    /// columns that share no row (one right-hand side per group instead of per
+    /// state) and the iteration matrices are factored sparse; entries outside
+    /// it are taken to be zero, also those of an analytic Jacobian.
+    pub jacobian_pattern: Option<Vec<(usize, usize)>>,
 }
 
 impl Options {
@@ -50,7 +57,7 @@ impl Options {
 
     /// Options with a per-state absolute tolerance vector.
     pub fn with_atol(rtol: f64, atol: Vec<f64>) -> Self {
-        Options { rtol, atol, h_init: 0.0, h_max: f64::INFINITY, h_min: 0.0, max_steps: 100_000, theta_jac: 0.03 }
+        Options { rtol, atol, h_init: 0.0, h_max: f64::INFINITY, h_min: 0.0, max_steps: 100_000, theta_jac: 0.03, jacobian_pattern: None }
     }
 
     /// Options with `atol[i] = rtol * nominal[i]` (the FMI convention).
@@ -85,6 +92,11 @@ impl Options {
         if self.max_steps == 0 {
             return bad("max_steps must be > 0");
         }
+        if let Some(p) = &self.jacobian_pattern {
+            if p.iter().any(|&(i, j)| i >= dim || j >= dim) {
+                return bad("jacobian_pattern entries must be below the dimension");
+            }
+        }
         Ok(())
     }
 }
@@ -107,6 +119,11 @@ mod tests {
         o.h_min = 2.0;
         o.h_max = 1.0;
         assert!(o.validate(1).is_err());
+        let mut o = Options::new(2, 1e-6, 1e-9);
+        o.jacobian_pattern = Some(vec![(0, 1), (2, 0)]);
+        assert!(o.validate(2).is_err());
+        o.jacobian_pattern = Some(vec![(0, 1), (1, 0)]);
+        assert!(o.validate(2).is_ok());
         let o = Options::from_nominals(1e-4, &[1e5, -2.0]);
         assert_eq!(o.atol, vec![10.0, 2e-4]);
     }

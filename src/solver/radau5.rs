@@ -11,8 +11,9 @@ use nalgebra::Complex;
 
 use super::codec::*;
 use super::error::SolverError;
-use super::lu;
+use super::iteration::IterationMatrices;
 use super::options::Options;
+use super::sparse::ColumnGroups;
 use super::statistics::Statistics;
 use super::OdeSystem;
 
@@ -237,10 +238,13 @@ pub struct Radau5 {
     /// theta / (1 - theta), carried between steps as in RADAU5.
     faccon: f64,
 
-    lu_real: Vec<f64>,
-    piv_real: Vec<usize>,
-    lu_cplx: Vec<Complex<f64>>,
-    piv_cplx: Vec<usize>,
+    /// Columns of a finite-difference Jacobian evaluated together (with a
+    /// declared structure; derived from the options).
+    groups: Option<ColumnGroups>,
+    /// `true` at the column-major positions of the declared structure (empty without one).
+    pattern_mask: Vec<bool>,
+    /// Factored iteration matrices.
+    mats: IterationMatrices,
     /// Step size the factors belong to.
     lu_h: f64,
     lu_valid: bool,
@@ -295,6 +299,16 @@ impl Radau5 {
         let nn = n * n;
         let (rtol_int, atol_int, newton_tol) = internal_tolerances(&options);
         let h = options.h_init;
+        let pattern = options.jacobian_pattern.as_deref();
+        let groups = pattern.map(|p| ColumnGroups::new(n, p));
+        let mut pattern_mask = Vec::new();
+        if let Some(p) = pattern {
+            pattern_mask = vec![false; nn];
+            for &(i, j) in p {
+                pattern_mask[i + j * n] = true;
+            }
+        }
+        let mats = IterationMatrices::new(n, pattern).map_err(|what| SolverError::InvalidInput { what })?;
         Ok(Radau5 {
             n,
             options,
@@ -317,10 +331,9 @@ impl Radau5 {
             jac_stale: true,
             theta: 0.0,
             faccon: 1.0,
-            lu_real: vec![0.0; nn],
-            piv_real: vec![0; n],
-            lu_cplx: vec![Complex::new(0.0, 0.0); nn],
-            piv_cplx: vec![0; n],
+            groups,
+            pattern_mask,
+            mats,
             lu_h: 0.0,
             lu_valid: false,
             cont: vec![0.0; 3 * n],
@@ -616,6 +629,52 @@ impl Radau5 {
         self.lu_valid = false;
         self.jac.iter_mut().for_each(|v| *v = 0.0);
         if sys.jacobian(t, &self.x_cur, &mut self.jac) {
+            if !self.pattern_mask.is_empty() {
+                // The declared structure is authoritative (sparse factors ignore the rest).
+                for (v, &k) in self.jac.iter_mut().zip(&self.pattern_mask) {
+                    if !k {
+                        *v = 0.0;
+                    }
+                }
+            }
+            if !all_finite(&self.jac) {
+                return Err(SolverError::NonFinite { t });
+            }
+        } else if let Some(groups) = &self.groups {
+            // Grouped forward differences: one right-hand side per group.
+            let sqrt_eps = EPS.sqrt();
+            for g in 0..groups.len() {
+                let mut ok = false;
+                for sign in [1.0, -1.0] {
+                    self.ws.tmp.copy_from_slice(&self.x_cur);
+                    for j in groups.group(g) {
+                        let xj = self.x_cur[j];
+                        let mut typ = xj.abs().max(self.options.atol[j] / self.options.rtol);
+                        if !(typ > 0.0 && typ.is_finite()) {
+                            typ = 1.0;
+                        }
+                        self.ws.tmp[j] = xj + sign * sqrt_eps * typ;
+                    }
+                    if groups.group(g).any(|j| self.ws.tmp[j] == self.x_cur[j] || !self.ws.tmp[j].is_finite()) {
+                        continue;
+                    }
+                    sys.rhs(t, &self.ws.tmp, &mut self.ws.f_new);
+                    self.stats.rhs_evaluations += 1;
+                    if all_finite(&self.ws.f_new) {
+                        for j in groups.group(g) {
+                            let delta = self.ws.tmp[j] - self.x_cur[j];
+                            for i in groups.rows(j) {
+                                self.jac[i + j * n] = (self.ws.f_new[i] - self.f_cur[i]) / delta;
+                            }
+                        }
+                        ok = true;
+                        break;
+                    }
+                }
+                if !ok {
+                    return Err(SolverError::NonFinite { t });
+                }
+            }
             if !all_finite(&self.jac) {
                 return Err(SolverError::NonFinite { t });
             }
@@ -665,20 +724,19 @@ impl Radau5 {
 
     /// Form and factor GAMMA/h I - J and (ALPHA - i BETA)/h I - J.
     fn factorize(&mut self, h: f64) -> bool {
-        let n = self.n;
         self.stats.lu_factorizations += 1;
-        for ((r, c), j) in self.lu_real.iter_mut().zip(self.lu_cplx.iter_mut()).zip(&self.jac) {
-            *r = -j;
-            *c = Complex::new(-j, 0.0);
-        }
         let fr = GAMMA / h;
         let fc = Complex::new(ALPHA / h, -BETA / h);
-        for i in 0..n {
-            self.lu_real[i * n + i] += fr;
-            self.lu_cplx[i * n + i] += fc;
+        // Typical magnitudes of the unknowns (Newton increments), for the
+        // sparse factorisation's growth test.
+        for j in 0..self.n {
+            self.ws.tmp[j] = self.options.atol[j] / self.options.rtol + self.x_cur[j].abs();
         }
-        let ok = lu::factor_real(&mut self.lu_real, n, &mut self.piv_real).is_ok()
-            && lu::factor_complex(&mut self.lu_cplx, n, &mut self.piv_cplx).is_ok();
+        let result = self.mats.factor(&self.jac, fr, fc, &self.ws.tmp);
+        if let Ok(f) = result {
+            self.stats.dense_fallbacks += u64::from(f.dense_fallbacks);
+        }
+        let ok = result.is_ok();
         self.lu_valid = ok;
         self.lu_h = if ok { h } else { 0.0 };
         ok
@@ -756,8 +814,8 @@ impl Radau5 {
                     self.ws.dw_cplx[i] = Complex::new(re, im);
                 }
             }
-            lu::solve_real(&self.lu_real, n, &self.piv_real, &mut self.ws.dw_real);
-            lu::solve_complex(&self.lu_cplx, n, &self.piv_cplx, &mut self.ws.dw_cplx);
+            self.mats.solve_real(&mut self.ws.dw_real);
+            self.mats.solve_complex(&mut self.ws.dw_cplx);
             self.stats.newton_iterations += 1;
             newt += 1;
 
@@ -821,7 +879,7 @@ impl Radau5 {
                 self.ws.err[i] = self.ws.ez[i] + self.f_cur[i];
             }
         }
-        lu::solve_real(&self.lu_real, n, &self.piv_real, &mut self.ws.err);
+        self.mats.solve_real(&mut self.ws.err);
         let mut err = rms(&self.ws.err, &self.ws.scale);
         if err >= 1.0 && err.is_finite() && (self.first || self.reject) {
             for i in 0..n {
@@ -835,7 +893,7 @@ impl Radau5 {
             for i in 0..n {
                 self.ws.err[i] = self.ws.f_new[i] + self.ws.ez[i];
             }
-            lu::solve_real(&self.lu_real, n, &self.piv_real, &mut self.ws.err);
+            self.mats.solve_real(&mut self.ws.err);
             err = rms(&self.ws.err, &self.ws.scale);
         }
         if err.is_nan() {
@@ -996,6 +1054,17 @@ impl Radau5 {
         put_f64(out, o.h_min);
         put_u64(out, o.max_steps);
         put_f64(out, o.theta_jac);
+        match &o.jacobian_pattern {
+            None => put_bool(out, false),
+            Some(p) => {
+                put_bool(out, true);
+                put_u64(out, p.len() as u64);
+                for &(i, j) in p {
+                    put_u64(out, i as u64);
+                    put_u64(out, j as u64);
+                }
+            }
+        }
 
         put_f64(out, self.h);
         put_f64(out, self.h_acc);
@@ -1016,10 +1085,7 @@ impl Radau5 {
         put_f64(out, self.theta);
         put_f64(out, self.faccon);
 
-        put_f64s(out, &self.lu_real);
-        put_indices(out, &self.piv_real);
-        put_complexes(out, &self.lu_cplx);
-        put_indices(out, &self.piv_cplx);
+        self.mats.encode(out);
         put_f64(out, self.lu_h);
         put_bool(out, self.lu_valid);
 
@@ -1035,6 +1101,7 @@ impl Radau5 {
             s.jacobian_evaluations,
             s.lu_factorizations,
             s.newton_iterations,
+            s.dense_fallbacks,
         ] {
             put_u64(out, v);
         }
@@ -1046,8 +1113,8 @@ impl Radau5 {
     pub fn decode(bytes: &mut &[u8]) -> Result<Self, String> {
         let n64 = get_u64(bytes, "dimension")?;
         let n = usize::try_from(n64).map_err(|_| "solver state: dimension too large".to_string())?;
-        // The matrices alone take 32 n^2 bytes: refuse dimensions the input can not hold.
-        let need = n.checked_mul(n).and_then(|v| v.checked_mul(32));
+        // The Jacobian alone takes 8 n^2 bytes: refuse dimensions the input can not hold.
+        let need = n.checked_mul(n).and_then(|v| v.checked_mul(8));
         if need.is_none_or(|need| need > bytes.len()) && n > 0 {
             return Err(format!("solver state truncated or corrupt (dimension {n64})"));
         }
@@ -1059,6 +1126,19 @@ impl Radau5 {
         options.h_min = get_f64(bytes, "h_min")?;
         options.max_steps = get_u64(bytes, "max_steps")?;
         options.theta_jac = get_f64(bytes, "theta_jac")?;
+        if get_bool(bytes, "pattern flag")? {
+            let len = get_u64(bytes, "pattern length")?;
+            // Each entry takes 16 bytes: refuse lengths the input can not hold.
+            if len.checked_mul(16).is_none_or(|b| b > bytes.len() as u64) {
+                return Err("solver state truncated or corrupt (pattern length)".to_string());
+            }
+            let mut p = Vec::with_capacity(len as usize);
+            for _ in 0..len {
+                let ij = get_indices(bytes, 2, n, "pattern entry")?;
+                p.push((ij[0], ij[1]));
+            }
+            options.jacobian_pattern = Some(p);
+        }
         let mut s = Radau5::new(n, options).map_err(|e| format!("solver state: {e}"))?;
 
         s.h = get_f64(bytes, "h")?;
@@ -1080,10 +1160,7 @@ impl Radau5 {
         s.theta = get_f64(bytes, "theta")?;
         s.faccon = get_f64(bytes, "faccon")?;
 
-        s.lu_real = get_f64s(bytes, n * n, "real LU")?;
-        s.piv_real = get_indices(bytes, n, n, "real pivots")?;
-        s.lu_cplx = get_complexes(bytes, n * n, "complex LU")?;
-        s.piv_cplx = get_indices(bytes, n, n, "complex pivots")?;
+        s.mats.decode(bytes)?;
         s.lu_h = get_f64(bytes, "lu_h")?;
         s.lu_valid = get_bool(bytes, "lu_valid")?;
 
@@ -1097,6 +1174,7 @@ impl Radau5 {
         s.stats.jacobian_evaluations = get_u64(bytes, "statistics")?;
         s.stats.lu_factorizations = get_u64(bytes, "statistics")?;
         s.stats.newton_iterations = get_u64(bytes, "statistics")?;
+        s.stats.dense_fallbacks = get_u64(bytes, "statistics")?;
 
         let finite = [s.h, s.h_acc, s.err_acc, s.t_cur, s.theta, s.faccon, s.lu_h, s.h_old];
         if finite.iter().any(|v| !v.is_finite()) || s.h < 0.0 || s.h_old < 0.0 || s.lu_h < 0.0 {

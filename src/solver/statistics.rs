@@ -20,4 +20,8 @@ pub struct Statistics {
     /// Simplified Newton iterations (each costs three right-hand sides and one
     /// real plus one complex back substitution).
     pub newton_iterations: u64,
+    /// Real or complex factorizations that fell back to dense LU with partial
+    /// pivoting although the Jacobian's structure is known (the sparse
+    /// factorization's diagonal pivots were zero or cancelled).
+    pub dense_fallbacks: u64,
 }

@@ -1,0 +1,573 @@
+//! Sparse LU factorisation on a fixed structure, real and complex.
+//!
+//! The iteration matrices of the integrator, `c I - J`, have the structure of
+//! the system's Jacobian plus the diagonal, and that structure never changes.
+//! [`Symbolic::new`] does all structural work once: it orders the unknowns by
+//! minimum degree on the symmetrised structure (leaves first, so a chain or a
+//! tree of components, as in a lumped hydraulic circuit, eliminates with no
+//! fill at all), computes the fill-in, assigns every entry of `L + U` a slot in
+//! a flat value array and records every elimination update as a precomputed
+//! slot triple. [`Symbolic::factor`] is then a straight loop over those triples
+//! and [`Symbolic::solve`] one pass over each triangle: no search, no
+//! indexing by row and column, no allocation.
+//!
+//! The pivots are the diagonal entries in the chosen order (static pivoting),
+//! which is backward stable as long as the factors do not grow: the computed
+//! solution of `A x = b` solves `(A + E) x = b` with `|E| <= c eps |L| |U|`
+//! (Higham, *Accuracy and Stability of Numerical Algorithms*, Thm 9.4). The
+//! factorisation therefore measures the growth row by row on vectors of the
+//! unknowns' typical magnitudes `w`, `(|L| |U| w)_i / (|A| w)_i`, and fails
+//! with [`Singular`] if it exceeds [`GROWTH_LIMIT`] or a pivot is zero or not
+//! finite; the caller then falls back to dense LU with partial pivoting
+//! ([`super::lu`]). Tiny pivots with large multipliers below them, which
+//! partial pivoting would swap away, show up as exactly this growth.
+//!
+//! ```
+//! use brake_pressure_servo_valve::solver::sparse::Symbolic;
+//!
+//! // A tridiagonal 4 x 4 matrix: 4 I plus -1 next to the diagonal.
+//! let mut pattern = Vec::new();
+//! for i in 0..4usize {
+//!     pattern.push((i, i));
+//!     if i > 0 { pattern.push((i, i - 1)); pattern.push((i - 1, i)); }
+//! }
+//! let s = Symbolic::new(4, &pattern).unwrap();
+//! assert_eq!(s.fill_in(), 0);                       // a chain eliminates without fill
+//! let mut vals = vec![0.0; s.slots()];
+//! for &(i, j) in &pattern {
+//!     vals[s.slot(i, j).unwrap()] = if i == j { 4.0 } else { -1.0 };
+//! }
+//! let mut work = vec![0.0; 2 * 4];
+//! s.factor(&mut vals, &[1.0; 4], &mut work).unwrap();
+//! let mut b = [3.0, 2.0, 2.0, 3.0];                 // A (1, 1, 1, 1)
+//! s.solve(&vals, &mut b);
+//! for v in b { assert!((v - 1.0).abs() < 1e-14); }
+//! ```
+
+use std::collections::HashMap;
+use std::ops::{Mul, Sub};
+
+use nalgebra::Complex;
+
+pub use super::lu::Singular;
+
+/// Largest accepted growth `(|L| |U| w)_i / (|A| w)_i` of a factorisation:
+/// a componentwise backward error of at most about `1e6 eps`, 2e-10, far
+/// below what a simplified Newton iteration notices.
+pub const GROWTH_LIMIT: f64 = 1e6;
+
+/// Matrix entry types of the factorisation.
+pub trait Scalar: Copy + Mul<Output = Self> + Sub<Output = Self> {
+    /// Additive identity.
+    const ZERO: Self;
+    /// Modulus used for the pivot test (`|re| + |im|` for complex numbers).
+    fn modulus(self) -> f64;
+    /// Multiplicative inverse.
+    fn recip(self) -> Self;
+}
+
+impl Scalar for f64 {
+    const ZERO: Self = 0.0;
+    #[inline]
+    fn modulus(self) -> f64 {
+        self.abs()
+    }
+    #[inline]
+    fn recip(self) -> Self {
+        1.0 / self
+    }
+}
+
+impl Scalar for Complex<f64> {
+    const ZERO: Self = Complex { re: 0.0, im: 0.0 };
+    #[inline]
+    fn modulus(self) -> f64 {
+        self.re.abs() + self.im.abs()
+    }
+    #[inline]
+    fn recip(self) -> Self {
+        Complex::new(1.0, 0.0) / self
+    }
+}
+
+/// The structure of a square sparse matrix and its LU factors, with the
+/// elimination order and every update precomputed.
+///
+/// Plain data, derived from the pattern alone (so it need not be serialized:
+/// the same pattern gives the same `Symbolic`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Symbolic {
+    n: usize,
+    /// Pivot sequence: `order[k]` is the unknown eliminated at step `k`.
+    order: Vec<u32>,
+    /// Slot of each diagonal entry, by unknown.
+    diag: Vec<u32>,
+    /// Per step `k`: the entries `(i, slot of (i, p))` of column `p = order[k]`
+    /// below the pivot (rows eliminated later), `lower[lower_ptr[k]..lower_ptr[k + 1]]`.
+    lower_ptr: Vec<u32>,
+    lower: Vec<(u32, u32)>,
+    /// Per step `k`: the slots of row `p` right of the pivot (columns eliminated later).
+    upper_ptr: Vec<u32>,
+    upper: Vec<u32>,
+    /// Per step `k`: the entries `(i, slot of (i, p))` of column `p` above the
+    /// pivot (rows eliminated earlier), for the back substitution.
+    ucol_ptr: Vec<u32>,
+    ucol: Vec<(u32, u32)>,
+    /// For step `k`, lower entry `a`, upper entry `b`: the slot updated by
+    /// `l_a u_b`, row-major over `(a, b)`, all steps concatenated.
+    update: Vec<u32>,
+    /// Slot of every structural entry, `(row, col) -> slot`, sorted by `(row, col)`.
+    entries: Vec<(u32, u32, u32)>,
+    /// Entries of the symmetrised, filled structure (the number of slots).
+    slots: usize,
+    /// Entries added by the elimination beyond the symmetrised pattern.
+    fill: usize,
+}
+
+impl Symbolic {
+    /// The structure of an `n x n` matrix whose nonzeros may sit at the
+    /// `(row, col)` positions of `pattern` (repeats allowed; the diagonal is
+    /// always included). Fails if an index is out of range.
+    pub fn new(n: usize, pattern: &[(usize, usize)]) -> Result<Symbolic, &'static str> {
+        if pattern.iter().any(|&(i, j)| i >= n || j >= n) {
+            return Err("sparsity pattern entry outside the matrix");
+        }
+        if n > u32::MAX as usize / 4 {
+            return Err("matrix too large for a sparse pattern");
+        }
+        // Symmetrised adjacency (without the diagonal) as sorted sets.
+        let mut adj: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for &(i, j) in pattern {
+            if i != j {
+                adj[i].push(j);
+                adj[j].push(i);
+            }
+        }
+        for a in adj.iter_mut() {
+            a.sort_unstable();
+            a.dedup();
+        }
+        let symmetric_entries: usize = n + adj.iter().map(Vec::len).sum::<usize>();
+
+        // Minimum degree on the elimination graph (ties: lowest index). The
+        // neighbours of the pivot become a clique; what is added is fill.
+        let mut graph = adj.clone();
+        let mut eliminated = vec![false; n];
+        let mut rank = vec![0usize; n];
+        let mut order = Vec::with_capacity(n);
+        // Filled structure: for every unknown, its neighbours at elimination time.
+        let mut filled: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for k in 0..n {
+            let p = (0..n).filter(|&v| !eliminated[v]).min_by_key(|&v| (graph[v].len(), v)).expect("an unknown is left");
+            eliminated[p] = true;
+            rank[p] = k;
+            order.push(p as u32);
+            let nbrs = std::mem::take(&mut graph[p]);
+            for &a in &nbrs {
+                let g = &mut graph[a];
+                g.retain(|&v| v != p);
+                for &b in &nbrs {
+                    if b != a {
+                        if let Err(pos) = g.binary_search(&b) {
+                            g.insert(pos, b);
+                        }
+                    }
+                }
+            }
+            filled[p] = nbrs;
+        }
+        // Slots: every (i, j) of the filled symmetric structure, and the diagonal.
+        let mut slot_of: HashMap<(usize, usize), u32> = HashMap::new();
+        let mut next = 0u32;
+        let mut slot = |i: usize, j: usize, map: &mut HashMap<(usize, usize), u32>| -> u32 {
+            *map.entry((i, j)).or_insert_with(|| {
+                next += 1;
+                next - 1
+            })
+        };
+        let mut diag = vec![0u32; n];
+        for (i, d) in diag.iter_mut().enumerate() {
+            *d = slot(i, i, &mut slot_of);
+        }
+        for p in 0..n {
+            for &a in &filled[p] {
+                slot(a, p, &mut slot_of);
+                slot(p, a, &mut slot_of);
+            }
+        }
+        let slots = slot_of.len();
+        let fill = slots - symmetric_entries;
+
+        let mut lower_ptr = vec![0u32];
+        let mut lower = Vec::new();
+        let mut upper_ptr = vec![0u32];
+        let mut upper = Vec::new();
+        let mut update = Vec::new();
+        let mut ucol_ptr = vec![0u32];
+        let mut ucol = Vec::new();
+        for &p in &order {
+            let p = p as usize;
+            // Later neighbours, in elimination order (the loop order of factor and solve).
+            let mut later: Vec<usize> = filled[p].clone();
+            later.sort_by_key(|&v| rank[v]);
+            for &i in &later {
+                lower.push((i as u32, slot_of[&(i, p)]));
+                upper.push(slot_of[&(p, i)]);
+            }
+            for &i in &later {
+                for &j in &later {
+                    update.push(slot_of[&(i, j)]);
+                }
+            }
+            lower_ptr.push(lower.len() as u32);
+            upper_ptr.push(upper.len() as u32);
+            // Earlier neighbours of p: the entries of U's column p.
+            let mut earlier: Vec<usize> = (0..n).filter(|&i| rank[i] < rank[p] && slot_of.contains_key(&(i, p)) && i != p).collect();
+            earlier.sort_by_key(|&v| rank[v]);
+            for i in earlier {
+                ucol.push((i as u32, slot_of[&(i, p)]));
+            }
+            ucol_ptr.push(ucol.len() as u32);
+        }
+        let mut entries: Vec<(u32, u32, u32)> = slot_of.iter().map(|(&(i, j), &s)| (i as u32, j as u32, s)).collect();
+        entries.sort_unstable();
+        Ok(Symbolic { n, order, diag, lower_ptr, lower, upper_ptr, upper, ucol_ptr, ucol, update, entries, slots, fill })
+    }
+
+    /// Dimension.
+    pub fn dim(&self) -> usize {
+        self.n
+    }
+
+    /// Length of the value array: entries of `L + U` (structure symmetrised and filled).
+    pub fn slots(&self) -> usize {
+        self.slots
+    }
+
+    /// Entries the elimination adds to the symmetrised pattern.
+    pub fn fill_in(&self) -> usize {
+        self.fill
+    }
+
+    /// Slot of entry `(i, j)`, if it is part of the structure.
+    pub fn slot(&self, i: usize, j: usize) -> Option<usize> {
+        let key = (i as u32, j as u32);
+        self.entries.binary_search_by(|e| (e.0, e.1).cmp(&key)).ok().map(|k| self.entries[k].2 as usize)
+    }
+
+    /// Every `(row, col, slot)` of the structure, sorted by row and column.
+    pub fn entries(&self) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
+        self.entries.iter().map(|&(i, j, s)| (i as usize, j as usize, s as usize))
+    }
+
+    /// Slot of diagonal entry `i`.
+    #[inline]
+    pub fn diag_slot(&self, i: usize) -> usize {
+        self.diag[i] as usize
+    }
+
+    /// Factor in place: `vals` (one value per slot) becomes `L` (unit lower,
+    /// multipliers in the lower slots) and `U`. `weights` are the typical
+    /// magnitudes of the unknowns (`n` entries, > 0) for the growth test,
+    /// `work` is scratch of `2 n`. Fails with [`Singular`] (naming the unknown)
+    /// if a pivot is zero or not finite or the growth exceeds
+    /// [`GROWTH_LIMIT`]; `vals` is then unspecified. Fails without doing
+    /// anything if a length is wrong.
+    pub fn factor<T: Scalar>(&self, vals: &mut [T], weights: &[f64], work: &mut [f64]) -> Result<(), Singular> {
+        let n = self.n;
+        if vals.len() != self.slots || weights.len() != n || work.len() < 2 * n {
+            return Err(Singular { column: 0 });
+        }
+        // (|A| w)_i before the factorisation overwrites A.
+        let (aw, luw) = work.split_at_mut(n);
+        aw.iter_mut().for_each(|v| *v = 0.0);
+        for &(i, j, slot) in &self.entries {
+            aw[i as usize] += vals[slot as usize].modulus() * weights[j as usize];
+        }
+        let mut upd = 0usize;
+        for k in 0..n {
+            let p = self.order[k] as usize;
+            let d = vals[self.diag[p] as usize];
+            let m = d.modulus();
+            if !(m > 0.0 && m.is_finite()) {
+                return Err(Singular { column: p });
+            }
+            let inv = d.recip();
+            let (l0, l1) = (self.lower_ptr[k] as usize, self.lower_ptr[k + 1] as usize);
+            let u0 = self.upper_ptr[k] as usize;
+            let len = l1 - l0;
+            for a in l0..l1 {
+                let s = self.lower[a].1 as usize;
+                vals[s] = vals[s] * inv;
+            }
+            for a in 0..len {
+                let l = vals[self.lower[l0 + a].1 as usize];
+                for b in 0..len {
+                    let u = vals[self.upper[u0 + b] as usize];
+                    let t = self.update[upd] as usize;
+                    vals[t] = vals[t] - l * u;
+                    upd += 1;
+                }
+            }
+        }
+        // Growth: luw = |U| w, then |L| luw (unit diagonal) by steps.
+        for k in 0..n {
+            let p = self.order[k] as usize;
+            let (l0, l1) = (self.lower_ptr[k] as usize, self.lower_ptr[k + 1] as usize);
+            let u0 = self.upper_ptr[k] as usize;
+            let mut v = vals[self.diag[p] as usize].modulus() * weights[p];
+            for a in 0..(l1 - l0) {
+                let j = self.lower[l0 + a].0 as usize;
+                v += vals[self.upper[u0 + a] as usize].modulus() * weights[j];
+            }
+            luw[p] = v;
+        }
+        for k in 0..n {
+            let p = self.order[k] as usize;
+            let vp = luw[p];
+            let (l0, l1) = (self.lower_ptr[k] as usize, self.lower_ptr[k + 1] as usize);
+            for &(i, s) in &self.lower[l0..l1] {
+                luw[i as usize] += vals[s as usize].modulus() * vp;
+            }
+        }
+        for i in 0..n {
+            if !(luw[i] <= GROWTH_LIMIT * aw[i]) {
+                return Err(Singular { column: i });
+            }
+        }
+        Ok(())
+    }
+
+    /// Solve `A x = b` in place with the factors from [`Symbolic::factor`].
+    /// Does nothing if the lengths do not fit.
+    pub fn solve<T: Scalar>(&self, vals: &[T], b: &mut [T]) {
+        if vals.len() != self.slots || b.len() != self.n {
+            return;
+        }
+        for k in 0..self.n {
+            let p = self.order[k] as usize;
+            let bp = b[p];
+            let (l0, l1) = (self.lower_ptr[k] as usize, self.lower_ptr[k + 1] as usize);
+            for &(i, s) in &self.lower[l0..l1] {
+                b[i as usize] = b[i as usize] - vals[s as usize] * bp;
+            }
+        }
+        for k in (0..self.n).rev() {
+            let p = self.order[k] as usize;
+            let bp = b[p] * vals[self.diag[p] as usize].recip();
+            b[p] = bp;
+            let (c0, c1) = (self.ucol_ptr[k] as usize, self.ucol_ptr[k + 1] as usize);
+            for &(i, s) in &self.ucol[c0..c1] {
+                b[i as usize] = b[i as usize] - vals[s as usize] * bp;
+            }
+        }
+    }
+}
+
+/// Columns of a sparse Jacobian that finite differences can estimate together:
+/// no two columns of a group have a nonzero in the same row, so one perturbed
+/// right-hand side gives all of them (Curtis, Powell & Reid 1974; greedy
+/// colouring in column order).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ColumnGroups {
+    group_ptr: Vec<u32>,
+    cols: Vec<u32>,
+    row_ptr: Vec<u32>,
+    rows: Vec<u32>,
+}
+
+impl ColumnGroups {
+    /// Group the columns of an `n x n` Jacobian with nonzeros at `pattern`'s
+    /// `(row, col)` positions (indices must be below `n`; repeats allowed).
+    pub fn new(n: usize, pattern: &[(usize, usize)]) -> ColumnGroups {
+        let mut by_col: Vec<Vec<u32>> = vec![Vec::new(); n];
+        for &(i, j) in pattern {
+            if i < n && j < n {
+                by_col[j].push(i as u32);
+            }
+        }
+        let mut row_ptr = vec![0u32];
+        let mut rows = Vec::new();
+        for c in by_col.iter_mut() {
+            c.sort_unstable();
+            c.dedup();
+            rows.extend_from_slice(c);
+            row_ptr.push(rows.len() as u32);
+        }
+        let mut used: Vec<Vec<bool>> = Vec::new();
+        let mut members: Vec<Vec<u32>> = Vec::new();
+        for (j, c) in by_col.iter().enumerate() {
+            let g = used.iter().position(|u| c.iter().all(|&i| !u[i as usize]));
+            let g = g.unwrap_or_else(|| {
+                used.push(vec![false; n]);
+                members.push(Vec::new());
+                used.len() - 1
+            });
+            for &i in c {
+                used[g][i as usize] = true;
+            }
+            members[g].push(j as u32);
+        }
+        let mut group_ptr = vec![0u32];
+        let mut cols = Vec::new();
+        for m in members {
+            cols.extend(m);
+            group_ptr.push(cols.len() as u32);
+        }
+        ColumnGroups { group_ptr, cols, row_ptr, rows }
+    }
+
+    /// Number of groups (right-hand sides per finite-difference Jacobian).
+    pub fn len(&self) -> usize {
+        self.group_ptr.len() - 1
+    }
+
+    /// No columns at all.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Columns of group `g`.
+    pub fn group(&self, g: usize) -> impl Iterator<Item = usize> + '_ {
+        self.cols[self.group_ptr[g] as usize..self.group_ptr[g + 1] as usize].iter().map(|&c| c as usize)
+    }
+
+    /// Rows of column `j` that may be nonzero.
+    pub fn rows(&self, j: usize) -> impl Iterator<Item = usize> + '_ {
+        self.rows[self.row_ptr[j] as usize..self.row_ptr[j + 1] as usize].iter().map(|&r| r as usize)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Dense reference: y = A x for a matrix given by pattern values.
+    fn matvec(n: usize, a: &[(usize, usize, f64)], x: &[f64]) -> Vec<f64> {
+        let mut y = vec![0.0; n];
+        for &(i, j, v) in a {
+            y[i] += v * x[j];
+        }
+        y
+    }
+
+    /// A deterministic pseudo-random sequence in [-1, 1).
+    fn lcg(seed: &mut u64) -> f64 {
+        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+
+    #[test]
+    fn tree_structures_eliminate_without_fill() {
+        // A star (one hub, five leaves) and a chain: leaves first, no fill.
+        let star: Vec<(usize, usize)> = (1..6).flat_map(|l| [(0, l), (l, 0)]).collect();
+        assert_eq!(Symbolic::new(6, &star).unwrap().fill_in(), 0);
+        let chain: Vec<(usize, usize)> = (1..20).map(|i| (i - 1, i)).collect();
+        let s = Symbolic::new(20, &chain).unwrap();
+        assert_eq!(s.fill_in(), 0);
+        assert_eq!(s.slots(), 20 + 2 * 19);
+        // A cycle needs fill: eliminating one node joins its two neighbours.
+        let mut cycle = chain.clone();
+        cycle.push((19, 0));
+        assert!(Symbolic::new(20, &cycle).unwrap().fill_in() > 0);
+    }
+
+    #[test]
+    fn solves_random_diagonally_weighted_systems_like_dense_lu() {
+        let mut seed = 7u64;
+        for n in [1usize, 2, 5, 12, 30] {
+            // Random unsymmetric pattern with a cycle or two (fill), values with a
+            // strong diagonal so static pivoting is fine.
+            let mut pattern = Vec::new();
+            let mut a = Vec::new();
+            for i in 0..n {
+                a.push((i, i, 4.0 + lcg(&mut seed)));
+                pattern.push((i, i));
+                for _ in 0..2 {
+                    let j = ((lcg(&mut seed) + 1.0) * 0.5 * n as f64) as usize % n;
+                    if j != i && !pattern.contains(&(i, j)) {
+                        pattern.push((i, j));
+                        a.push((i, j, lcg(&mut seed)));
+                    }
+                }
+            }
+            let s = Symbolic::new(n, &pattern).unwrap();
+            let mut vals = vec![0.0; s.slots()];
+            for &(i, j, v) in &a {
+                vals[s.slot(i, j).unwrap()] = v;
+            }
+            let mut work = vec![0.0; 2 * n];
+            s.factor(&mut vals, &vec![1.0; n], &mut work).unwrap();
+            let x: Vec<f64> = (0..n).map(|_| lcg(&mut seed)).collect();
+            let mut b = matvec(n, &a, &x);
+            s.solve(&vals, &mut b);
+            for (xi, bi) in x.iter().zip(&b) {
+                assert!((xi - bi).abs() < 1e-12, "n = {n}: {xi} vs {bi}");
+            }
+            // The same matrix as complex numbers with an imaginary shift.
+            let mut cv = vec![Complex::new(0.0, 0.0); s.slots()];
+            for &(i, j, v) in &a {
+                cv[s.slot(i, j).unwrap()] = Complex::new(v, if i == j { 2.0 } else { 0.0 });
+            }
+            s.factor(&mut cv, &vec![1.0; n], &mut work).unwrap();
+            let xc: Vec<Complex<f64>> = x.iter().map(|&v| Complex::new(v, -v)).collect();
+            let mut bc = vec![Complex::new(0.0, 0.0); n];
+            for &(i, j, v) in &a {
+                bc[i] += Complex::new(v, if i == j { 2.0 } else { 0.0 }) * xc[j];
+            }
+            s.solve(&cv, &mut bc);
+            for (xi, bi) in xc.iter().zip(&bc) {
+                assert!((xi - bi).norm() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn column_groups_share_no_row() {
+        // Tridiagonal: three groups (columns j, j + 3, j + 6, ...).
+        let n = 10;
+        let pattern: Vec<(usize, usize)> = (0..n).flat_map(|i: usize| [(i, i), (i, i.saturating_sub(1)), (i, (i + 1).min(n - 1))]).collect();
+        let g = ColumnGroups::new(n, &pattern);
+        assert_eq!(g.len(), 3);
+        let mut seen = vec![false; n];
+        for k in 0..g.len() {
+            let mut rows = vec![false; n];
+            for j in g.group(k) {
+                assert!(!seen[j]);
+                seen[j] = true;
+                for i in g.rows(j) {
+                    assert!(!rows[i], "row {i} twice in group {k}");
+                    rows[i] = true;
+                }
+            }
+        }
+        assert!(seen.iter().all(|&s| s));
+    }
+
+    #[test]
+    fn growing_factors_and_zero_pivots_are_refused() {
+        let pattern = [(0, 0), (0, 1), (1, 0), (1, 1)];
+        let s = Symbolic::new(2, &pattern).unwrap();
+        let mut work = [0.0; 4];
+        let factor = |a: [f64; 4], work: &mut [f64]| {
+            let mut vals = vec![0.0; s.slots()];
+            for (&(i, j), v) in pattern.iter().zip(a) {
+                vals[s.slot(i, j).unwrap()] = v;
+            }
+            s.factor(&mut vals, &[1.0, 1.0], work)
+        };
+        // [[1e-9, 1], [1, 1]]: the multiplier 1e9 makes |L||U| 1e9 times |A| in row 2;
+        // partial pivoting would swap the rows.
+        assert!(factor([1e-9, 1.0, 1.0, 1.0], &mut work).is_err());
+        // [[1e-3, 1], [1, 1]] grows by 1e3 only: accepted, and solves accurately.
+        assert!(factor([1e-3, 1.0, 1.0, 1.0], &mut work).is_ok());
+        // A zero on the diagonal.
+        assert!(factor([0.0, 1.0, 1.0, 1.0], &mut work).is_err());
+        // A nearly singular matrix is not the factorisation's fault: no growth, accepted.
+        assert!(factor([1.0, 1.0, 1.0, 1.0 + 1e-9], &mut work).is_ok());
+        // Wrong lengths, bad indices.
+        assert!(s.factor(&mut [0.0; 3], &[1.0, 1.0], &mut work).is_err());
+        assert!(s.factor(&mut [0.0; 4], &[1.0, 1.0], &mut [0.0; 3]).is_err());
+        assert!(Symbolic::new(2, &[(0, 2)]).is_err());
+    }
+}
