@@ -102,13 +102,16 @@ impl Simulation {
 
     /// Set the inputs at the current time and their time derivatives, which
     /// extrapolate them linearly over the next [`Simulation::advance`] (zero:
-    /// hold). A jump of the values restarts the integrator's step-size and
-    /// Jacobian memory; continuous inputs keep it.
+    /// hold). A jump of the values is a discontinuity of the right-hand side:
+    /// the integrator starts its next step as a first step but keeps its
+    /// Jacobian, LU factors and step-size proposal (the error test cuts the
+    /// step back as far as the jump needs). Continuous inputs change nothing
+    /// but the cached right-hand side.
     pub fn set_inputs(&mut self, inputs: Inputs, slopes: Inputs) {
         let now = self.inputs();
         let jumped = now.to_array().iter().zip(inputs.to_array()).any(|(a, b)| (a - b).abs() > 1e-12 * a.abs().max(b.abs()));
         if jumped {
-            self.solver.reset();
+            self.solver.discontinuity();
         } else if slopes != self.slopes {
             // The right-hand side changes with the slopes; the Jacobian stays valid.
             self.solver.invalidate_rhs();

@@ -182,6 +182,35 @@ fn tolerances_1e6_and_1e9_agree() {
     }
 }
 
+/// The ramp as an importer without input derivatives sends it: the value at the
+/// start of each 1 ms step, held (a jump at every communication point).
+fn run_held_ramp(rtol: f64) -> (Vec<f64>, Simulation) {
+    let mut sim = Simulation::new(with_rtol(rtol)).unwrap();
+    sim.initialize(0.0, inputs(0.0, 15e6)).unwrap();
+    let mut pb = vec![sim.outputs().p_brake];
+    for k in 1..=4600 {
+        let t1 = k as f64 * 1e-3;
+        sim.set_inputs(inputs(ramp40(t1 - 1e-3), 15e6), Inputs::ZERO);
+        sim.advance(t1).unwrap();
+        pb.push(sim.outputs().p_brake);
+    }
+    (pb, sim)
+}
+
+#[test]
+fn held_inputs_jumping_at_every_step_are_integrated_accurately_without_restarts() {
+    let (a, sim) = run_held_ramp(1e-6);
+    let (b, _) = run_held_ramp(1e-9);
+    let (worst, range) = (max_difference(&a, &b), range(&b));
+    // Measured 1.4e-7 of the range.
+    assert!(worst < 1e-6 * range, "rtol 1e-6 vs 1e-9: {worst} Pa of {range} Pa");
+    // Each jump is a discontinuity, not a restart: the Jacobian survives it
+    // (a restart at each of the 4600 jumps evaluated about 3000).
+    let stats = sim.stats();
+    assert!(stats.jacobian_evaluations < 100, "{stats:?}");
+    assert_eq!(stats.dense_fallbacks, 0, "{stats:?}");
+}
+
 #[test]
 fn states_stay_finite_over_currents_and_supply_pressures() {
     for valve in [ValveType::Tsbpsv, ValveType::Prototype] {

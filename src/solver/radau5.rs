@@ -389,6 +389,20 @@ impl Radau5 {
         self.h_old = 0.0;
     }
 
+    /// The right-hand side jumped at the current point (an input was set to a
+    /// new value), the state did not: drop the cached `f(t, x)`, the
+    /// dense-output prediction and the step-size controller's error history,
+    /// and treat the next step as a first step (refined error estimate, cut
+    /// back by 10 on rejection). The Jacobian is kept but counts as old (a
+    /// Newton failure re-evaluates it first), and so are the step-size
+    /// proposal and the LU factors: the error test cuts the step back if the
+    /// jump needs it. Much cheaper than [`reset`](Self::reset) for the small
+    /// jumps of a sampled input.
+    pub fn discontinuity(&mut self) {
+        self.f_valid = false;
+        self.have_pred = false;
+    }
+
     /// Declare the Jacobian stale: it is re-evaluated (and the iteration
     /// matrices refactorized) before the next step. Step-size history is kept.
     pub fn invalidate_jacobian(&mut self) {
@@ -949,7 +963,13 @@ impl Radau5 {
     fn rejected(&mut self, h_new: f64, cause: Cause) -> Attempt {
         self.reject = true;
         self.h = h_new;
-        if !self.jac_current {
+        // An old Jacobian is re-evaluated, unless the step failed only the
+        // error test after a fast-contracting Newton iteration: then the
+        // Jacobian was good enough and only the step size was not (RADAU5
+        // re-evaluates in that case too, which costs a Jacobian per rejection
+        // when sampled inputs jump at every communication point).
+        let jacobian_fine = cause == Cause::ErrorTest && self.theta <= self.options.theta_jac;
+        if !self.jac_current && !jacobian_fine {
             self.jac_stale = true;
         }
         self.stats.rejected_steps += 1;
