@@ -45,10 +45,11 @@ impl Line {
     pub fn friction(&self, q: f64, rho: f64, nu: f64) -> f64 {
         let v = q / self.area;
         let re = (v * v + 1e-12).sqrt() * self.d / nu;
-        let laminar: f64 = 64.0;
-        let turbulent = 0.316 * re.powf(0.75);
-        // f·Re, the larger of the two regimes, blended by a 4-norm.
-        let f_re = (laminar.powi(4) + turbulent.powi(4)).sqrt().sqrt();
+        // f·Re, the larger of laminar 64 and Blasius 0.316·Re^¾, blended by a
+        // 4-norm; (0.316·Re^¾)⁴ = 0.316⁴·Re³ needs no power function.
+        const LAMINAR4: f64 = 64.0 * 64.0 * 64.0 * 64.0;
+        const BLASIUS4: f64 = 0.316 * 0.316 * 0.316 * 0.316;
+        let f_re = (LAMINAR4 + BLASIUS4 * re * re * re).sqrt().sqrt();
         f_re * rho * nu * self.l_seg * v / (2.0 * self.d * self.d)
     }
 

@@ -89,5 +89,6 @@ pub fn saturate(z: f64, limit: f64) -> f64 {
     let r = z / limit;
     let r2 = r * r;
     let r4 = r2 * r2;
-    z / (1.0 + r4 * r4).powf(0.125)
+    // The eighth root as three square roots (several times cheaper than powf).
+    z / (1.0 + r4 * r4).sqrt().sqrt().sqrt()
 }

@@ -764,18 +764,25 @@ impl Radau5 {
     fn newton<S: OdeSystem + ?Sized>(&mut self, sys: &S, h: f64, fixed: bool) -> Result<u32, NewtonFailure> {
         let n = self.n;
         let t = self.t_cur;
-        for i in 0..n {
-            self.ws.scale[i] = (self.atol_int[i] + self.rtol_int * self.x_cur[i].abs()).max(f64::MIN_POSITIVE);
+        // Every vector is re-sliced to exactly `n` before the loops below, so
+        // that the compiler can drop the bounds checks and vectorize.
+        let (atol, x0, rtol) = (&self.atol_int[..n], &self.x_cur[..n], self.rtol_int);
+        for ((s, a), x) in self.ws.scale[..n].iter_mut().zip(atol).zip(x0) {
+            *s = (a + rtol * x.abs()).max(f64::MIN_POSITIVE);
         }
 
         // Starting values: extrapolate the last step's collocation polynomial.
         let [z1, z2, z3] = &mut self.ws.z;
+        let (z1, z2, z3) = (&mut z1[..n], &mut z2[..n], &mut z3[..n]);
         if self.cont_valid && self.h_old > 0.0 {
             let c3q = h / self.h_old;
             let c1q = C1 * c3q;
             let c2q = C2 * c3q;
+            let (c1, rest) = self.cont.split_at(n);
+            let (c2, c3) = rest.split_at(n);
+            let c3 = &c3[..n];
             for i in 0..n {
-                let (a1, a2, a3) = (self.cont[i], self.cont[n + i], self.cont[2 * n + i]);
+                let (a1, a2, a3) = (c1[i], c2[i], c3[i]);
                 z1[i] = c1q * (a1 + (c1q - C2M1) * (a2 + (c1q - C1M1) * a3));
                 z2[i] = c2q * (a1 + (c2q - C2M1) * (a2 + (c2q - C1M1) * a3));
                 z3[i] = c3q * (a1 + (c3q - C2M1) * (a2 + (c3q - C1M1) * a3));
@@ -787,6 +794,7 @@ impl Radau5 {
         }
         {
             let [w1, w2, w3] = &mut self.ws.w;
+            let (w1, w2, w3) = (&mut w1[..n], &mut w2[..n], &mut w3[..n]);
             for i in 0..n {
                 let (a, b, c) = (z1[i], z2[i], z3[i]);
                 w1[i] = TI[0][0] * a + TI[0][1] * b + TI[0][2] * c;
@@ -808,8 +816,8 @@ impl Radau5 {
                 return Err(NewtonFailure::Diverged);
             }
             for s in 0..3 {
-                for i in 0..n {
-                    self.ws.tmp[i] = self.x_cur[i] + self.ws.z[s][i];
+                for ((a, x), z) in self.ws.tmp[..n].iter_mut().zip(&self.x_cur[..n]).zip(&self.ws.z[s][..n]) {
+                    *a = x + z;
                 }
                 sys.rhs(t + cs[s], &self.ws.tmp, &mut self.ws.f[s]);
                 self.stats.rhs_evaluations += 1;
@@ -820,12 +828,14 @@ impl Radau5 {
             {
                 let [f1, f2, f3] = &self.ws.f;
                 let [w1, w2, w3] = &self.ws.w;
+                let (f1, f2, f3, w1, w2, w3) = (&f1[..n], &f2[..n], &f3[..n], &w1[..n], &w2[..n], &w3[..n]);
+                let (dw_real, dw_cplx) = (&mut self.ws.dw_real[..n], &mut self.ws.dw_cplx[..n]);
                 for i in 0..n {
                     let (a, b, c) = (f1[i], f2[i], f3[i]);
-                    self.ws.dw_real[i] = TI[0][0] * a + TI[0][1] * b + TI[0][2] * c - gh * w1[i];
+                    dw_real[i] = TI[0][0] * a + TI[0][1] * b + TI[0][2] * c - gh * w1[i];
                     let re = TI[1][0] * a + TI[1][1] * b + TI[1][2] * c - (ah * w2[i] + bh * w3[i]);
                     let im = TI[2][0] * a + TI[2][1] * b + TI[2][2] * c - (ah * w3[i] - bh * w2[i]);
-                    self.ws.dw_cplx[i] = Complex::new(re, im);
+                    dw_cplx[i] = Complex::new(re, im);
                 }
             }
             self.mats.solve_real(&mut self.ws.dw_real);
@@ -834,9 +844,8 @@ impl Radau5 {
             newt += 1;
 
             let mut sum = 0.0;
-            for i in 0..n {
-                let s = self.ws.scale[i];
-                let (a, b, c) = (self.ws.dw_real[i] / s, self.ws.dw_cplx[i].re / s, self.ws.dw_cplx[i].im / s);
+            for ((s, r), c) in self.ws.scale[..n].iter().zip(&self.ws.dw_real[..n]).zip(&self.ws.dw_cplx[..n]) {
+                let (a, b, c) = (r / s, c.re / s, c.im / s);
                 sum += a * a + b * b + c * c;
             }
             let dyno = (sum / (3 * n) as f64).sqrt();
@@ -865,10 +874,12 @@ impl Radau5 {
             {
                 let [w1, w2, w3] = &mut self.ws.w;
                 let [z1, z2, z3] = &mut self.ws.z;
+                let (w1, w2, w3, z1, z2, z3) = (&mut w1[..n], &mut w2[..n], &mut w3[..n], &mut z1[..n], &mut z2[..n], &mut z3[..n]);
+                let (dw_real, dw_cplx) = (&self.ws.dw_real[..n], &self.ws.dw_cplx[..n]);
                 for i in 0..n {
-                    w1[i] += self.ws.dw_real[i];
-                    w2[i] += self.ws.dw_cplx[i].re;
-                    w3[i] += self.ws.dw_cplx[i].im;
+                    w1[i] += dw_real[i];
+                    w2[i] += dw_cplx[i].re;
+                    w3[i] += dw_cplx[i].im;
                     let (a, b, c) = (w1[i], w2[i], w3[i]);
                     z1[i] = T[0][0] * a + T[0][1] * b + T[0][2] * c;
                     z2[i] = T[1][0] * a + T[1][1] * b + T[1][2] * c;
@@ -888,9 +899,11 @@ impl Radau5 {
         let n = self.n;
         {
             let [z1, z2, z3] = &self.ws.z;
+            let (z1, z2, z3, f0) = (&z1[..n], &z2[..n], &z3[..n], &self.f_cur[..n]);
+            let (ez, err) = (&mut self.ws.ez[..n], &mut self.ws.err[..n]);
             for i in 0..n {
-                self.ws.ez[i] = (E1 * z1[i] + E2 * z2[i] + E3 * z3[i]) / h;
-                self.ws.err[i] = self.ws.ez[i] + self.f_cur[i];
+                ez[i] = (E1 * z1[i] + E2 * z2[i] + E3 * z3[i]) / h;
+                err[i] = ez[i] + f0[i];
             }
         }
         self.mats.solve_real(&mut self.ws.err);
@@ -920,8 +933,9 @@ impl Radau5 {
     /// Put the new state `x0 + z3` into `ws.tmp` and its right-hand side into
     /// `ws.f_new`; `false` if either is not finite.
     fn new_point<S: OdeSystem + ?Sized>(&mut self, sys: &S, t_new: f64) -> bool {
-        for i in 0..self.n {
-            self.ws.tmp[i] = self.x_cur[i] + self.ws.z[2][i];
+        let n = self.n;
+        for ((a, x), z) in self.ws.tmp[..n].iter_mut().zip(&self.x_cur[..n]).zip(&self.ws.z[2][..n]) {
+            *a = x + z;
         }
         if !all_finite(&self.ws.tmp) {
             return false;
@@ -940,14 +954,18 @@ impl Radau5 {
         self.t_cur = t_new;
         self.f_valid = true;
         let [z1, z2, z3] = &self.ws.z;
+        let (z1, z2, z3) = (&z1[..n], &z2[..n], &z3[..n]);
+        let (k1, rest) = self.cont.split_at_mut(n);
+        let (k2, k3) = rest.split_at_mut(n);
+        let k3 = &mut k3[..n];
         for i in 0..n {
             let c1 = (z2[i] - z3[i]) / C2M1;
             let ak = (z1[i] - z2[i]) / C1MC2;
             let acont3 = (ak - z1[i] / C1) / C2;
             let c2 = (ak - c1) / C1M1;
-            self.cont[i] = c1;
-            self.cont[n + i] = c2;
-            self.cont[2 * n + i] = c2 - acont3;
+            k1[i] = c1;
+            k2[i] = c2;
+            k3[i] = c2 - acont3;
         }
         self.h_old = h;
         self.cont_valid = true;

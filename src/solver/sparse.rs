@@ -267,7 +267,8 @@ impl Symbolic {
     }
 
     /// Factor in place: `vals` (one value per slot) becomes `L` (unit lower,
-    /// multipliers in the lower slots) and `U`. `weights` are the typical
+    /// multipliers in the lower slots) and `U`, with the reciprocals of the
+    /// pivots in the diagonal slots. `weights` are the typical
     /// magnitudes of the unknowns (`n` entries, > 0) for the growth test,
     /// `work` is scratch of `2 n`. Fails with [`Singular`] (naming the unknown)
     /// if a pivot is zero or not finite or the growth exceeds
@@ -335,6 +336,10 @@ impl Symbolic {
                 return Err(Singular { column: i });
             }
         }
+        // The solves multiply by the pivots' reciprocals.
+        for &d in &self.diag {
+            vals[d as usize] = vals[d as usize].recip();
+        }
         Ok(())
     }
 
@@ -344,22 +349,28 @@ impl Symbolic {
         if vals.len() != self.slots || b.len() != self.n {
             return;
         }
-        for k in 0..self.n {
-            let p = self.order[k] as usize;
-            let bp = b[p];
-            let (l0, l1) = (self.lower_ptr[k] as usize, self.lower_ptr[k + 1] as usize);
-            for &(i, s) in &self.lower[l0..l1] {
+        // Walk the precomputed lists front to back (forward substitution) and
+        // back to front (back substitution); the per-step list lengths are
+        // the only bookkeeping.
+        let mut a = 0usize;
+        for (k, &p) in self.order.iter().enumerate() {
+            let bp = b[p as usize];
+            let end = self.lower_ptr[k + 1] as usize;
+            for &(i, s) in &self.lower[a..end] {
                 b[i as usize] = b[i as usize] - vals[s as usize] * bp;
             }
+            a = end;
         }
-        for k in (0..self.n).rev() {
-            let p = self.order[k] as usize;
-            let bp = b[p] * vals[self.diag[p] as usize].recip();
+        let mut end = self.ucol.len();
+        for (k, &p) in self.order.iter().enumerate().rev() {
+            let p = p as usize;
+            let bp = b[p] * vals[self.diag[p] as usize];
             b[p] = bp;
-            let (c0, c1) = (self.ucol_ptr[k] as usize, self.ucol_ptr[k + 1] as usize);
-            for &(i, s) in &self.ucol[c0..c1] {
+            let start = self.ucol_ptr[k] as usize;
+            for &(i, s) in &self.ucol[start..end] {
                 b[i as usize] = b[i as usize] - vals[s as usize] * bp;
             }
+            end = start;
         }
     }
 }
