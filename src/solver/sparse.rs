@@ -100,19 +100,20 @@ pub struct Symbolic {
     n: usize,
     /// Pivot sequence: `order[k]` is the unknown eliminated at step `k`.
     order: Vec<u32>,
-    /// Slot of each diagonal entry, by unknown.
+    /// Slot of each diagonal entry, by unknown (the pivot of step `k` is slot `k`).
     diag: Vec<u32>,
-    /// Per step `k`: the entries `(i, slot of (i, p))` of column `p = order[k]`
-    /// below the pivot (rows eliminated later), `lower[lower_ptr[k]..lower_ptr[k + 1]]`.
+    /// Per step `k`: the rows `i` of column `p = order[k]` below the pivot
+    /// (eliminated later), `lower[lower_ptr[k]..lower_ptr[k + 1]]`; entry `a`
+    /// of `lower` is slot `n + a`.
     lower_ptr: Vec<u32>,
-    lower: Vec<(u32, u32)>,
+    lower: Vec<u32>,
     /// Per step `k`: the slots of row `p` right of the pivot (columns eliminated later).
     upper_ptr: Vec<u32>,
     upper: Vec<u32>,
-    /// Per step `k`: the entries `(i, slot of (i, p))` of column `p` above the
-    /// pivot (rows eliminated earlier), for the back substitution.
+    /// Per step `k`: the rows `i` of column `p` above the pivot (eliminated
+    /// earlier), for the back substitution; entry `c` is slot `n + lower.len() + c`.
     ucol_ptr: Vec<u32>,
-    ucol: Vec<(u32, u32)>,
+    ucol: Vec<u32>,
     /// For step `k`, lower entry `a`, upper entry `b`: the slot updated by
     /// `l_a u_b`, row-major over `(a, b)`, all steps concatenated.
     update: Vec<u32>,
@@ -176,58 +177,65 @@ impl Symbolic {
             }
             filled[p] = nbrs;
         }
-        // Slots: every (i, j) of the filled symmetric structure, and the diagonal.
-        let mut slot_of: HashMap<(usize, usize), u32> = HashMap::new();
-        let mut next = 0u32;
-        let mut slot = |i: usize, j: usize, map: &mut HashMap<(usize, usize), u32>| -> u32 {
-            *map.entry((i, j)).or_insert_with(|| {
-                next += 1;
-                next - 1
-            })
-        };
-        let mut diag = vec![0u32; n];
-        for (i, d) in diag.iter_mut().enumerate() {
-            *d = slot(i, i, &mut slot_of);
+        // Slots, laid out for the solves: the pivots in elimination order,
+        // then L column by column (step order), then U column by column, so
+        // that both substitutions read the values front to back.
+        let mut lower_ptr = vec![0u32];
+        let mut lower = Vec::new();
+        let mut ucol_ptr = vec![0u32];
+        let mut ucol = Vec::new();
+        let mut later_of: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for &p in &order {
+            let p = p as usize;
+            // Later neighbours in elimination order (the loop order of factor and solve).
+            let mut later: Vec<usize> = filled[p].clone();
+            later.sort_by_key(|&v| rank[v]);
+            lower.extend(later.iter().map(|&i| i as u32));
+            lower_ptr.push(lower.len() as u32);
+            later_of[p] = later;
         }
-        for p in 0..n {
-            for &a in &filled[p] {
-                slot(a, p, &mut slot_of);
-                slot(p, a, &mut slot_of);
+        // U's column p: the earlier unknowns that had p as a later neighbour.
+        let mut earlier_of: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for &q in &order {
+            for &p in &later_of[q as usize] {
+                earlier_of[p].push(q as usize);
+            }
+        }
+        for &p in &order {
+            ucol.extend(earlier_of[p as usize].iter().map(|&i| i as u32));
+            ucol_ptr.push(ucol.len() as u32);
+        }
+        let mut slot_of: HashMap<(usize, usize), u32> = HashMap::new();
+        for (k, &p) in order.iter().enumerate() {
+            slot_of.insert((p as usize, p as usize), k as u32);
+        }
+        for (k, &p) in order.iter().enumerate() {
+            for a in lower_ptr[k]..lower_ptr[k + 1] {
+                slot_of.insert((lower[a as usize] as usize, p as usize), (n + a as usize) as u32);
+            }
+        }
+        for (k, &p) in order.iter().enumerate() {
+            for c in ucol_ptr[k]..ucol_ptr[k + 1] {
+                slot_of.insert((ucol[c as usize] as usize, p as usize), (n + lower.len() + c as usize) as u32);
             }
         }
         let slots = slot_of.len();
+        debug_assert_eq!(slots, n + lower.len() + ucol.len());
         let fill = slots - symmetric_entries;
-
-        let mut lower_ptr = vec![0u32];
-        let mut lower = Vec::new();
+        let diag: Vec<u32> = (0..n).map(|i| rank[i] as u32).collect();
         let mut upper_ptr = vec![0u32];
         let mut upper = Vec::new();
         let mut update = Vec::new();
-        let mut ucol_ptr = vec![0u32];
-        let mut ucol = Vec::new();
         for &p in &order {
             let p = p as usize;
-            // Later neighbours, in elimination order (the loop order of factor and solve).
-            let mut later: Vec<usize> = filled[p].clone();
-            later.sort_by_key(|&v| rank[v]);
-            for &i in &later {
-                lower.push((i as u32, slot_of[&(i, p)]));
-                upper.push(slot_of[&(p, i)]);
-            }
-            for &i in &later {
-                for &j in &later {
+            let later = &later_of[p];
+            upper.extend(later.iter().map(|&j| slot_of[&(p, j)]));
+            upper_ptr.push(upper.len() as u32);
+            for &i in later {
+                for &j in later {
                     update.push(slot_of[&(i, j)]);
                 }
             }
-            lower_ptr.push(lower.len() as u32);
-            upper_ptr.push(upper.len() as u32);
-            // Earlier neighbours of p: the entries of U's column p.
-            let mut earlier: Vec<usize> = (0..n).filter(|&i| rank[i] < rank[p] && slot_of.contains_key(&(i, p)) && i != p).collect();
-            earlier.sort_by_key(|&v| rank[v]);
-            for i in earlier {
-                ucol.push((i as u32, slot_of[&(i, p)]));
-            }
-            ucol_ptr.push(ucol.len() as u32);
         }
         let mut entries: Vec<(u32, u32, u32)> = slot_of.iter().map(|(&(i, j), &s)| (i as u32, j as u32, s)).collect();
         entries.sort_unstable();
@@ -288,7 +296,7 @@ impl Symbolic {
         let mut upd = 0usize;
         for k in 0..n {
             let p = self.order[k] as usize;
-            let d = vals[self.diag[p] as usize];
+            let d = vals[k];
             let m = d.modulus();
             if !(m > 0.0 && m.is_finite()) {
                 return Err(Singular { column: p });
@@ -297,12 +305,11 @@ impl Symbolic {
             let (l0, l1) = (self.lower_ptr[k] as usize, self.lower_ptr[k + 1] as usize);
             let u0 = self.upper_ptr[k] as usize;
             let len = l1 - l0;
-            for a in l0..l1 {
-                let s = self.lower[a].1 as usize;
-                vals[s] = vals[s] * inv;
+            for v in &mut vals[n + l0..n + l1] {
+                *v = *v * inv;
             }
             for a in 0..len {
-                let l = vals[self.lower[l0 + a].1 as usize];
+                let l = vals[n + l0 + a];
                 for b in 0..len {
                     let u = vals[self.upper[u0 + b] as usize];
                     let t = self.update[upd] as usize;
@@ -316,9 +323,9 @@ impl Symbolic {
             let p = self.order[k] as usize;
             let (l0, l1) = (self.lower_ptr[k] as usize, self.lower_ptr[k + 1] as usize);
             let u0 = self.upper_ptr[k] as usize;
-            let mut v = vals[self.diag[p] as usize].modulus() * weights[p];
+            let mut v = vals[k].modulus() * weights[p];
             for a in 0..(l1 - l0) {
-                let j = self.lower[l0 + a].0 as usize;
+                let j = self.lower[l0 + a] as usize;
                 v += vals[self.upper[u0 + a] as usize].modulus() * weights[j];
             }
             luw[p] = v;
@@ -327,8 +334,8 @@ impl Symbolic {
             let p = self.order[k] as usize;
             let vp = luw[p];
             let (l0, l1) = (self.lower_ptr[k] as usize, self.lower_ptr[k + 1] as usize);
-            for &(i, s) in &self.lower[l0..l1] {
-                luw[i as usize] += vals[s as usize].modulus() * vp;
+            for (&i, l) in self.lower[l0..l1].iter().zip(&vals[n + l0..n + l1]) {
+                luw[i as usize] += l.modulus() * vp;
             }
         }
         for i in 0..n {
@@ -337,8 +344,8 @@ impl Symbolic {
             }
         }
         // The solves multiply by the pivots' reciprocals.
-        for &d in &self.diag {
-            vals[d as usize] = vals[d as usize].recip();
+        for v in &mut vals[..n] {
+            *v = v.recip();
         }
         Ok(())
     }
@@ -349,26 +356,28 @@ impl Symbolic {
         if vals.len() != self.slots || b.len() != self.n {
             return;
         }
-        // Walk the precomputed lists front to back (forward substitution) and
-        // back to front (back substitution); the per-step list lengths are
-        // the only bookkeeping.
+        // Forward substitution reads L front to back, back substitution U
+        // back to front; the per-step list lengths are the only bookkeeping.
+        let n = self.n;
+        let (pivots, rest) = vals.split_at(n);
+        let (l_vals, u_vals) = rest.split_at(self.lower.len());
         let mut a = 0usize;
         for (k, &p) in self.order.iter().enumerate() {
             let bp = b[p as usize];
             let end = self.lower_ptr[k + 1] as usize;
-            for &(i, s) in &self.lower[a..end] {
-                b[i as usize] = b[i as usize] - vals[s as usize] * bp;
+            for (&i, &l) in self.lower[a..end].iter().zip(&l_vals[a..end]) {
+                b[i as usize] = b[i as usize] - l * bp;
             }
             a = end;
         }
         let mut end = self.ucol.len();
         for (k, &p) in self.order.iter().enumerate().rev() {
             let p = p as usize;
-            let bp = b[p] * vals[self.diag[p] as usize];
+            let bp = b[p] * pivots[k];
             b[p] = bp;
             let start = self.ucol_ptr[k] as usize;
-            for &(i, s) in &self.ucol[start..end] {
-                b[i as usize] = b[i as usize] - vals[s as usize] * bp;
+            for (&i, &u) in self.ucol[start..end].iter().zip(&u_vals[start..end]) {
+                b[i as usize] = b[i as usize] - u * bp;
             }
             end = start;
         }
