@@ -1,14 +1,24 @@
 """Wall time of the independent scipy implementation (validation/independent/model.py) on
-the problems of fmu_bench, and its ratio to the FMU. Called by `cargo xtask bench`:
+the problems of fmu_bench, and its ratio to the FMU, at the same rtol and at equal accuracy.
+Called by `cargo xtask bench`:
 
     .venv/bin/python bench/scipy_bench.py FMU_TIMES [--quick]
 
-FMU_TIMES holds lines "key seconds" written by fmu_bench (best wall times through the C
-ABI). solve_ivp with Radau and BDF at rtol 1e-6, atol = rtol * each state's nominal value,
-the model's grouped central-difference Jacobian passed as jac= (the convention of
-validation/independent). The FMU lands on every communication point; solve_ivp integrates
-through and interpolates at t_eval (dense output), which is cheaper: the ratios favour
-scipy. Prints a Markdown section.
+FMU_TIMES holds lines "key value" written by fmu_bench: best wall times through the C ABI
+(step_1, step_3000, step_30000, ramp_slope, seconds) and the FMU's error at rtol 1e-6 on the
+metric below (err_step_1, ..., Pa). solve_ivp with Radau and BDF, atol = rtol * each state's
+nominal value, the model's grouped central-difference Jacobian passed as jac= (the
+convention of validation/independent).
+
+Accuracy metric: the error of a run is the largest |p_brake - p_brake_ref| [Pa] over the
+1 ms output points (for the one call to 3 s: the final value; for the 0.1 ms problem: every
+10th point), the reference being the same implementation at rtol 1e-10: here scipy Radau,
+for the FMU the FMU (measured by fmu_bench). The equal-accuracy run is the loosest rtol of
+RTOL_GRID whose error is at most the FMU's error at rtol 1e-6.
+
+The FMU lands on every communication point; solve_ivp integrates through and interpolates
+at t_eval (dense output), which is cheaper: the ratios favour scipy. Prints a Markdown
+section.
 """
 
 import os
@@ -24,16 +34,24 @@ from model import Model  # noqa: E402
 
 P_SUPPLY = 15e6
 RTOL = 1e-6
+RTOL_REF = 1e-10
+RTOL_GRID = [1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8]
+METRIC_DT = 1e-3  # the error is taken at the 1 ms output points
+BDF_POINTS = 3  # BDF: at most this many grid points per problem, 1e-6 included
+BDF_BUDGET = 60.0  # BDF: no further run once this many seconds are spent on a problem
 
 
-def run(m, x0, pieces, dt, method):
+def run(m, x0, pieces, dt, method, rtol):
     """Integrate over (t0, t1, i0, i1) pieces (current linear within each), output every dt
-    (None: only the end). Returns (wall seconds, nfev, njev, nlu, final p_brake)."""
-    atol = RTOL * m.nominal
+    (None: only the end). Returns a dict: wall seconds, nfev, njev, nlu and p_brake at the
+    metric's points (every 1 ms, one point per time, or only the end if dt is None)."""
+    atol = rtol * m.nominal
+    every = None if dt is None else int(round(METRIC_DT / dt))
     wall = time.perf_counter()
     x = x0
     nfev = njev = nlu = 0
-    for t0, t1, i0, i1 in pieces:
+    states = []
+    for k, (t0, t1, i0, i1) in enumerate(pieces):
         slope = (i1 - i0) / (t1 - t0)
 
         def fun(t, y, t0=t0, i0=i0, slope=slope):
@@ -47,52 +65,205 @@ def run(m, x0, pieces, dt, method):
             n = int(round((t1 - t0) / dt))
             t_eval = t0 + np.arange(n + 1) * dt
             t_eval[-1] = t1
-        sol = solve_ivp(fun, (t0, t1), x, method=method, t_eval=t_eval, rtol=RTOL, atol=atol, jac=jac)
+        sol = solve_ivp(fun, (t0, t1), x, method=method, t_eval=t_eval, rtol=rtol, atol=atol, jac=jac)
         if sol.status != 0:
             raise RuntimeError(sol.message)
         x = sol.y[:, -1]
+        if every is not None:
+            ys = sol.y[:, ::every]
+            states.append(ys if k == 0 else ys[:, 1:])  # a piece's start is the last one's end
         nfev += sol.nfev
         njev += sol.njev
         nlu += sol.nlu
     wall = time.perf_counter() - wall
-    return wall, nfev, njev, nlu, float(m.outputs(x[:, None])["p_brake"][0])
+    y = np.hstack(states) if states else x[:, None]
+    return dict(rtol=rtol, wall=wall, nfev=nfev, njev=njev, nlu=nlu, pb=np.asarray(m.outputs(y)["p_brake"], float))
+
+
+def read_fmu(path):
+    vals = {}
+    with open(path) as f:
+        for line in f:
+            if line.strip():
+                k, v = line.split()
+                vals[k] = float(v)
+    return vals
+
+
+def fmt_rtol(r):
+    return f"{r:.0e}".replace("e-0", "e-")
+
+
+def fmt_ratio(r):
+    return f"{r:.0f}" if r >= 10 else f"{r:.1f}"
 
 
 def main():
-    fmu_times = {}
-    with open(sys.argv[1]) as f:
-        for line in f:
-            k, v = line.split()
-            fmu_times[k] = float(v)
-    reps = 1 if "--quick" in sys.argv else 3  # BDF (10-20 s a run) always once
+    fmu = read_fmu(sys.argv[1])
+    quick = "--quick" in sys.argv
+    reps = 1 if quick else 3  # Radau: best of reps; BDF (10-20 s a run) always once
     m = Model(1)
     x0 = m.equilibrium(0.0, P_SUPPLY)
     step = [(0.0, 3.0, 0.04, 0.04)]
     ramp = [(0.0, 1.5, 0.0, 0.04), (1.5, 3.0, 0.04, 0.04), (3.0, 4.5, 0.04, 0.0)]
     problems = [
-        ("40 mA step, one call to 3 s", "step_1", step, None, 3.0),
-        ("40 mA step, output every 1 ms", "step_3000", step, 1e-3, 3.0),
-        ("40 mA step, output every 0.1 ms", "step_30000", step, 1e-4, 3.0),
-        ("40 mA ramp, output every 1 ms", "ramp_slope", ramp, 1e-3, 4.5),
+        ("40 mA step, one call to 3 s", "step_1", step, None),
+        ("40 mA step, output every 1 ms", "step_3000", step, 1e-3),
+        ("40 mA step, output every 0.1 ms", "step_30000", step, 1e-4),
+        ("40 mA ramp, output every 1 ms", "ramp_slope", ramp, 1e-3),
     ]
-    print(f"## 2. The independent scipy implementation (solve_ivp, rtol {RTOL:g}, atol = rtol × nominal, jac= its grouped FD Jacobian)\n")
-    print(f"Radau: best of {reps} runs; BDF: one run. The FMU column is section 1's C ABI time for the same problem (step at t = 0; the ramp with its slope set). scipy interpolates at the output points instead of landing on them, which favours it.\n")
-    print("| problem | method | wall [ms] | RHS | Jacobians | LU | final p_brake [MPa] | FMU [ms] | scipy / FMU |")
-    print("|---|---|---:|---:|---:|---:|---:|---:|---:|")
-    for name, key, pieces, dt, _t_end in problems:
-        for method in ("Radau", "BDF"):
-            best = None
-            for _ in range(reps if method == "Radau" else 1):
-                r = run(m, x0, pieces, dt, method)
-                if best is None or r[0] < best[0]:
-                    best = r
-            wall, nfev, njev, nlu, pb = best
-            fmu = fmu_times.get(key)
-            ratio = f"{wall / fmu:.0f}" if fmu else "-"
-            fmu_ms = f"{fmu * 1e3:.3f}" if fmu else "-"
-            print(f"| {name} | {method} | {wall * 1e3:.1f} | {nfev} | {njev} | {nlu} | {pb / 1e6:.6f} | {fmu_ms} | {ratio} |")
+
+    # References, each computed once: Radau at RTOL_REF with output every 1 ms. solve_ivp's
+    # steps do not depend on t_eval, so this run's final value is also the reference of the
+    # one call to 3 s, and its 1 ms points those of the 0.1 ms problem.
+    refs = {}
+
+    def reference(pieces):
+        key = repr(pieces)
+        if key not in refs:
+            refs[key] = run(m, x0, pieces, METRIC_DT, "Radau", RTOL_REF)["pb"]
+        return refs[key]
+
+    def error(r, pieces, dt):
+        ref = reference(pieces)
+        if dt is None:
+            ref = ref[-1:]
+        assert r["pb"].shape == ref.shape, (r["pb"].shape, ref.shape)
+        return float(np.max(np.abs(r["pb"] - ref)))
+
+    t_script = time.perf_counter()
+    ref_step = reference(step)
+    reference(ramp)
+    # Is the reference converged? Compare it with one a decade tighter (looser in --quick).
+    rtol_chk = RTOL_REF / 10 if not quick else RTOL_REF * 10
+    chk = run(m, x0, step, METRIC_DT, "Radau", rtol_chk)
+    d_ref = float(np.max(np.abs(chk["pb"] - ref_step)))
+    d_ref_end = abs(float(chk["pb"][-1] - ref_step[-1]))
+
+    print(f"## 2. The independent scipy implementation (solve_ivp, atol = rtol × nominal, jac= its grouped FD Jacobian), at rtol {fmt_rtol(RTOL)} and at equal accuracy\n")
+    print(
+        "Accuracy metric: the error of a run is the largest |p_brake − p_brake_ref| in Pa over the 1 ms output points "
+        "(one call to 3 s: the final value only; the 0.1 ms problem: every 10th point), with the reference the same "
+        f"implementation at rtol {fmt_rtol(RTOL_REF)} on the same problem: scipy Radau for scipy, the FMU for the FMU "
+        f"(FMU error = the FMU's at rtol {fmt_rtol(RTOL)}). "
+        f"The scipy reference is converged: on the 1 ms step problem it differs from Radau at rtol {fmt_rtol(rtol_chk)} by "
+        f"{d_ref:.2g} Pa at most ({d_ref_end:.2g} Pa at t = 3 s). Each problem is run at rtol {fmt_rtol(RTOL)} and at the loosest rtol of the grid "
+        f"{', '.join(fmt_rtol(r) for r in RTOL_GRID)} whose error is at most the FMU's (Radau scans from the loosest; "
+        f"BDF, one run of 10-20 s, tries at most {BDF_POINTS} grid points from {fmt_rtol(RTOL)} and stops once "
+        f"{BDF_BUDGET:.0f} s are spent on a problem). "
+        f"Radau: best of {reps} runs; BDF: one run. The FMU time is section 1's C ABI time for the same problem "
+        "(step at t = 0; the ramp with its slope set). scipy interpolates at the output points instead of landing on "
+        "them, which favours it."
+        + (" Quick mode: no BDF equal-accuracy scan, none for the 0.1 ms problem." if quick else "")
+        + "\n"
+    )
+    print("| problem | method | rtol | p_brake error [Pa] | wall [ms] | RHS | Jacobians | LU | FMU [ms] | FMU error [Pa] | scipy / FMU |")
+    print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+    sys.stdout.flush()
+
+    summary = []
+    scanned = []
+    for name, key, pieces, dt in problems:
+        t_fmu = fmu.get(key)
+        e_fmu = fmu.get("err_" + key)
+        fmu_ms = f"{t_fmu * 1e3:.3f}" if t_fmu else "-"
+        fmu_err = f"{e_fmu:.3g}" if e_fmu is not None else "-"
+
+        def row(method, r, label):
+            ratio = fmt_ratio(r["wall"] / t_fmu) if t_fmu else "-"
+            print(
+                f"| {name} | {method} | {fmt_rtol(r['rtol'])} {label} | {r['err']:.3g} | {r['wall'] * 1e3:.1f} | "
+                f"{r['nfev']} | {r['njev']} | {r['nlu']} | {fmu_ms} | {fmu_err} | {ratio} |"
+            )
             sys.stdout.flush()
+
+        def note(method, text):
+            print(f"| {name} | {method} | {text} | | | | | | {fmu_ms} | {fmu_err} | |")
+            sys.stdout.flush()
+
+        def timed(method, rtol, n):
+            best = None
+            for _ in range(n):
+                r = run(m, x0, pieces, dt, method, rtol)
+                if best is None or r["wall"] < best["wall"]:
+                    best = r
+            best["err"] = error(best, pieces, dt)
+            return best
+
+        scan_eq = e_fmu is not None and not (quick and key == "step_30000")
+        for method in ("Radau", "BDF"):
+            runs = {}  # rtol -> run, every run of this problem and method
+            spent = time.perf_counter()
+            base = timed(method, RTOL, reps if method == "Radau" else 1)
+            runs[RTOL] = base
+            row(method, base, "(same rtol)")
+            if e_fmu is None:
+                note(method, "no FMU error given: same rtol only")
+                continue
+            if not scan_eq or (method == "BDF" and quick):
+                continue
+            chosen, why = None, ""
+            if method == "Radau":
+                for rtol in RTOL_GRID:
+                    r = runs.get(rtol) or timed(method, rtol, 1)
+                    runs[rtol] = r
+                    if r["err"] <= e_fmu:
+                        chosen = r
+                        break
+                if chosen is None:
+                    why = f"not reached at rtol {fmt_rtol(RTOL_GRID[-1])}"
+                elif chosen is not base and reps > 1:
+                    again = timed(method, chosen["rtol"], reps - 1)
+                    if again["wall"] < chosen["wall"]:
+                        runs[chosen["rtol"]] = chosen = again
+            else:
+                j = RTOL_GRID.index(RTOL)
+                looser = base["err"] <= e_fmu
+                chosen = base if looser else None
+                order = RTOL_GRID[j - 1::-1] if looser else RTOL_GRID[j + 1:]
+                for rtol in order[: BDF_POINTS - 1]:
+                    if time.perf_counter() - spent >= BDF_BUDGET:
+                        why = "not reached within budget" if chosen is None else "looser not tried (budget)"
+                        break
+                    r = timed(method, rtol, 1)
+                    runs[rtol] = r
+                    if r["err"] <= e_fmu:
+                        chosen = r
+                        if not looser:
+                            break
+                    elif looser:
+                        break
+                else:
+                    if chosen is None:
+                        why = f"not reached within {BDF_POINTS} grid points"
+            if chosen is not None:
+                row(method, chosen, "(equal accuracy)" + (f", {why}" if why else ""))
+            else:
+                note(method, why)
+            scanned.append((name, method, sorted(runs.values(), key=lambda r: -r["rtol"])))
+            if method == "Radau":
+                if chosen is not None and t_fmu:
+                    summary.append(
+                        f"- {name}: Radau at rtol {fmt_rtol(chosen['rtol'])} (error {chosen['err']:.3g} Pa ≤ the FMU's "
+                        f"{e_fmu:.3g} Pa) takes {chosen['wall'] * 1e3:.1f} ms, {fmt_ratio(chosen['wall'] / t_fmu)} × the FMU."
+                    )
+                else:
+                    summary.append(f"- {name}: Radau {why or 'no FMU time'}.")
+        if e_fmu is None:
+            summary.append(f"- {name}: no FMU error given, compared at the same rtol only.")
+        elif not scan_eq:
+            summary.append(f"- {name}: no equal-accuracy scan in quick mode.")
+
     print()
+    if summary:
+        print("Equal accuracy, Radau:\n")
+        print("\n".join(summary) + "\n")
+    if scanned:
+        print("p_brake error [Pa] of every run, by rtol:\n")
+        for name, method, rs in scanned:
+            print(f"- {name}, {method}: " + ", ".join(f"{fmt_rtol(r['rtol'])}: {r['err']:.3g}" for r in rs))
+        print()
+    print(f"(scipy section: {time.perf_counter() - t_script:.0f} s)\n")
 
 
 if __name__ == "__main__":
