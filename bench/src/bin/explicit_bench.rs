@@ -650,7 +650,7 @@ fn main() {
             // Accuracy: error <= Radau5's, at or below the stability limit.
             let target = r_err;
             let (chosen, how, extrapolated) = if stable.err <= target {
-                (stable.clone(), "stability limit (already as accurate)".to_string(), false)
+                (stable.clone(), "stability limit, already as accurate".to_string(), false)
             } else {
                 let h_est = stable.h * (target / stable.err).powf(1.0 / method.order());
                 let est_wall = stable.wall * stable.h / h_est;
@@ -665,7 +665,7 @@ fn main() {
                     });
                     notes.push(format!("{}, {}: accuracy trials in order (target {:.3e} Pa): {}.", p.name(), method.name(), target, trials.join("; ")));
                     log(format!("{} {}: equal-accuracy step {:.4e} s, {runs} runs", p.name(), method.name(), acc.h));
-                    (acc, "bisection (accuracy)".to_string(), false)
+                    (acc, "bisection for accuracy".to_string(), false)
                 } else {
                     // Too long to run: errors at h_s / 2, h_s / 4 and h_s / 8 (h_s itself
                     // may carry a slowly growing mode), the observed order of the last two,
@@ -787,7 +787,7 @@ fn main() {
                 let crossings = switch_crossings(&valve, &x0, stable.h / 8.0, 0.01);
                 let list: Vec<String> = crossings.iter().map(|(name, t)| format!("{name} at {:.3} ms", t * 1e3)).collect();
                 order_check += &format!(
-                    " Switching points of the regularised non-smooth terms crossed in the first 10 ms: {}. These terms are only C¹ over widths of 1 to 10 nm (`pos` in src/model/smooth.rs; the stops' damping terms C⁰), which a fixed step crosses within one step: beyond the first crossing the errors no longer fall smoothly with h (see the RK4 accuracy trials), so the bisection for equal accuracy finds a passing step below a failing one, not a sharp threshold.",
+                    " Switching points of the model's regularised non-smooth terms crossed in the first 10 ms of the step: {}. These terms are only C¹ over widths of 1 to 10 nm (`pos` in src/model/smooth.rs; the stops' damping terms C⁰), which a fixed step crosses within one step; this is the likely reason why the order is lost once the window contains a crossing and why the errors at the 1 ms points do not fall monotonically with h (see the RK4 accuracy trials), so that the bisection for equal accuracy finds a passing step below a failing one rather than a sharp threshold.",
                     if list.is_empty() { "none".to_string() } else { list.join(", ") }
                 );
             }
@@ -878,15 +878,12 @@ fn switch_crossings(valve: &Valve, x0: &[f64], h: f64, t_max: f64) -> Vec<(Strin
     switches.iter().zip(found).filter_map(|(sw, t)| t.map(|t| (sw.0.to_string(), t))).collect()
 }
 
-/// Convergence check of the RK4 implementation on the valve: the first 0.3 ms of the 40 mA
-/// step (the fastest part of the transient, before the spool crosses the underlap and
-/// reaches its end stop, whose regularisations are only C¹ over 10 nm and 1 nm, which costs
-/// a fixed-step RK4 its order) at h, h/2 and h/4, errors (max over the states of |x_i − ref_i| / nominal_i
-/// at 0.3 ms) against RK4 at h/32. Panics unless the observed orders are within 3..5.5.
-fn order_of(valve: &Valve, x0: &[f64], h: f64) -> String {
+/// Convergence of RK4 on the valve over the first `win` seconds of the 40 mA step at h, h/2
+/// and h/4: errors (max over the states of |x_i − ref_i| / nominal_i at `win`) against RK4
+/// at h/32, and the two observed orders.
+fn rk4_orders(valve: &Valve, x0: &[f64], h: f64, win: f64) -> (Vec<(f64, f64)>, f64, f64) {
     let n = x0.len();
     let u = Inputs { current: 0.04, ..Inputs::default() };
-    let win = 3e-4;
     let run = |h_request: f64| -> (f64, Vec<f64>) {
         let nsub = (win / h_request).ceil() as u64;
         let h = win / nsub as f64;
@@ -924,10 +921,19 @@ fn order_of(valve: &Valve, x0: &[f64], h: f64) -> String {
         .collect();
     let q1 = (runs[0].1 / runs[1].1).ln() / (runs[0].0 / runs[1].0).ln();
     let q2 = (runs[1].1 / runs[2].1).ln() / (runs[1].0 / runs[2].0).ln();
+    (runs, q1, q2)
+}
+
+/// Check of the RK4 implementation: order ≈ 4 over the first 0.3 ms of the 40 mA step (the
+/// fastest part of the transient, before the spool crosses a switching point of the
+/// model's regularised non-smooth terms); panics unless both observed orders are within
+/// 3..5.5. For contrast, the same over the first 1 ms (not asserted).
+fn order_of(valve: &Valve, x0: &[f64], h: f64) -> String {
+    let (runs, q1, q2) = rk4_orders(valve, x0, h, 3e-4);
     assert!(q1 > 3.0 && q1 < 5.5 && q2 > 3.0 && q2 < 5.5, "RK4 does not converge with order 4 on the valve: (h, error) {runs:?}");
+    let (long, l1, l2) = rk4_orders(valve, x0, h, 1e-3);
     format!(
-        "Check of the RK4 implementation (asserted): over the first 0.3 ms of the step at h = {:.3e} s (an eighth of the measured stability limit), h/2 and h/4, the largest nominal-scaled state error at 0.3 ms against RK4 at h/32 is {:.3e}, {:.3e}, {:.3e}: observed orders {q1:.2} and {q2:.2}.",
-        runs[0].0, runs[0].1, runs[1].1, runs[2].1
+        "Check of the RK4 implementation (asserted): over the first 0.3 ms of the step at h = {:.3e} s (an eighth of the measured stability limit), h/2 and h/4, the largest nominal-scaled state error at 0.3 ms against RK4 at h/32 is {:.3e}, {:.3e}, {:.3e}: observed orders {q1:.2} and {q2:.2}. The same over the first 1 ms: {:.3e}, {:.3e}, {:.3e}, orders {l1:.2} and {l2:.2}.",
+        runs[0].0, runs[0].1, runs[1].1, runs[2].1, long[0].1, long[1].1, long[2].1
     )
-    .to_string()
 }
