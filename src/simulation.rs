@@ -38,12 +38,33 @@ impl std::fmt::Display for SimError {
 impl std::error::Error for SimError {}
 
 /// The valve model with its state, inputs and integrator.
+///
+/// # Communication points
+///
+/// The simulation is at a communication point `t_out` with state `x_out`
+/// (what [`time`](Self::time), [`state`](Self::state) and the outputs
+/// report). Where the inputs were left as they were at the last
+/// communication point (same values, or the values their slopes predicted,
+/// and the same slopes), nothing happens there, and the integrator does not
+/// shorten a step to land on it: it steps on at the size the error control
+/// chooses, past `t_out` if need be, and `x_out` comes from the last step's
+/// collocation polynomial (order 3 dense output). If inputs then do change at
+/// `t_out`, the integrator first integrates again from the start of that step
+/// to exactly `t_out` with the old inputs, so the trajectory goes on from an
+/// integrated state, never from an interpolated one. Inputs that change at
+/// every communication point (a closed loop) make it land on every one.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Simulation {
     valve: Valve,
     solver: Radau5,
+    /// The integrator's time and state, `t >= t_out`.
     t: f64,
     x: Vec<f64>,
+    /// The communication point and the state there.
+    t_out: f64,
+    x_out: Vec<f64>,
+    /// The inputs were changed at `t_out` (land on the next communication point).
+    changed: bool,
     /// Inputs at `t_inputs`, and their slopes for linear extrapolation.
     inputs: Inputs,
     slopes: Inputs,
@@ -65,7 +86,18 @@ impl Simulation {
         options.jacobian_pattern = Some(valve.jacobian_pattern());
         let solver = Radau5::new(valve.dim(), options).map_err(|e| SimError { message: e.to_string(), time: 0.0 })?;
         let x = vec![0.0; valve.dim()];
-        Ok(Simulation { valve, solver, t: 0.0, x, inputs: Inputs::default(), slopes: Inputs::ZERO, t_inputs: 0.0 })
+        Ok(Simulation {
+            valve,
+            solver,
+            t: 0.0,
+            x_out: x.clone(),
+            x,
+            t_out: 0.0,
+            changed: true,
+            inputs: Inputs::default(),
+            slopes: Inputs::ZERO,
+            t_inputs: 0.0,
+        })
     }
 
     /// The parameters.
@@ -86,9 +118,12 @@ impl Simulation {
 
     /// Start at `t0` in the equilibrium of `inputs` (held constant before `t0`).
     pub fn initialize(&mut self, t0: f64, inputs: Inputs) -> Result<(), SimError> {
-        let x = self.valve.equilibrium(&inputs).map_err(|e| SimError { message: e.0, time: self.t })?;
+        let x = self.valve.equilibrium(&inputs).map_err(|e| SimError { message: e.0, time: self.t_out })?;
+        self.x_out = x.clone();
         self.x = x;
         self.t = t0;
+        self.t_out = t0;
+        self.changed = true;
         self.inputs = inputs;
         self.slopes = Inputs::ZERO;
         self.t_inputs = t0;
@@ -108,8 +143,15 @@ impl Simulation {
     /// step back as far as the jump needs). Continuous inputs change nothing
     /// but the cached right-hand side.
     pub fn set_inputs(&mut self, inputs: Inputs, slopes: Inputs) {
-        let now = self.inputs();
-        let jumped = now.to_array().iter().zip(inputs.to_array()).any(|(a, b)| (a - b).abs() > 1e-12 * a.abs().max(b.abs()));
+        // Differences at the level of rounding (values recomputed by the importer,
+        // slopes as difference quotients of samples) are no change.
+        let differ = |a: Inputs, b: Inputs, rel: f64| a.to_array().iter().zip(b.to_array()).any(|(a, b)| (a - b).abs() > rel * a.abs().max(b.abs()));
+        let jumped = differ(self.inputs(), inputs, 1e-12);
+        let changed = jumped || differ(self.slopes, slopes, 1e-9);
+        if changed {
+            self.catch_up();
+        }
+        self.changed |= changed;
         if jumped {
             self.solver.discontinuity();
         } else if slopes != self.slopes {
@@ -118,30 +160,82 @@ impl Simulation {
         }
         self.inputs = inputs;
         self.slopes = slopes;
-        self.t_inputs = self.t;
+        self.t_inputs = self.t_out;
     }
 
-    /// Integrate to exactly `t_end`. On failure the simulation stays at its last
-    /// good state, at [`SimError::time`].
+    /// Bring the integrator back from beyond the communication point to it:
+    /// integrate again, with the inputs as they were, from the start of the
+    /// step that passed `t_out` to exactly `t_out`. Should that fail (it
+    /// repeats a step that succeeded, shortened), go on from the
+    /// interpolated state with a fresh integrator.
+    fn catch_up(&mut self) {
+        if self.t == self.t_out {
+            return;
+        }
+        let mut ok = false;
+        if let Some(t0) = self.solver.last_step_start().filter(|&t0| t0 < self.t_out) {
+            // The start of the step, into the integrator's own state vector.
+            if self.solver.interpolate(t0, &mut self.x) {
+                let frozen = Frozen { valve: &self.valve, inputs: self.inputs, slopes: self.slopes, t0: self.t_inputs };
+                let mut t = t0;
+                ok = self.solver.advance(&frozen, &mut t, &mut self.x, self.t_out).is_ok() && t == self.t_out;
+            }
+        }
+        if !ok {
+            self.x.copy_from_slice(&self.x_out);
+            self.solver.reset();
+        }
+        self.t = self.t_out;
+        self.x_out.copy_from_slice(&self.x);
+    }
+
+    /// Advance to exactly `t_end` (see the type's documentation for how the
+    /// integrator treats communication points). On failure the simulation
+    /// stays at its last good state, at [`SimError::time`].
     pub fn advance(&mut self, t_end: f64) -> Result<(), SimError> {
+        if !(t_end >= self.t_out) {
+            return Err(SimError { message: format!("end time {t_end} before the current time"), time: self.t_out });
+        }
+        if t_end == self.t_out {
+            return Ok(());
+        }
         let frozen = Frozen { valve: &self.valve, inputs: self.inputs, slopes: self.slopes, t0: self.t_inputs };
-        let result = self.solver.advance(&frozen, &mut self.t, &mut self.x, t_end);
-        result.map_err(|e| SimError { message: e.to_string(), time: self.t })
+        let result = if self.changed {
+            // Inputs changed at t_out: land on t_end, where they may change again.
+            self.solver.advance(&frozen, &mut self.t, &mut self.x, t_end)
+        } else {
+            self.solver.advance_past(&frozen, &mut self.t, &mut self.x, t_end)
+        };
+        if let Err(e) = result {
+            // The integrator stays at its last accepted step, before t_end.
+            self.t_out = self.t;
+            self.x_out.copy_from_slice(&self.x);
+            return Err(SimError { message: e.to_string(), time: self.t });
+        }
+        self.changed = false;
+        self.t_out = t_end;
+        if self.t == t_end {
+            self.x_out.copy_from_slice(&self.x);
+        } else if !self.solver.interpolate(t_end, &mut self.x_out) {
+            // Cannot happen: the last step covers t_end.
+            return Err(SimError { message: "no dense output at the communication point".into(), time: t_end });
+        }
+        Ok(())
     }
 
-    /// Current time [s].
+    /// Current time: the communication point reached [s].
     pub fn time(&self) -> f64 {
-        self.t
+        self.t_out
     }
 
-    /// The state vector (layout in [`crate::model::Layout`]).
+    /// The state vector at the current time (layout in [`crate::model::Layout`]).
     pub fn state(&self) -> &[f64] {
-        &self.x
+        &self.x_out
     }
 
     /// Inputs at the current time (extrapolated when slopes are set).
     pub fn inputs(&self) -> Inputs {
-        self.frozen().inputs_at(self.t)
+        self.frozen().inputs_at(self.t_out)
     }
 
     /// Time derivatives of the inputs as set.
@@ -151,12 +245,12 @@ impl Simulation {
 
     /// Outputs at the current time.
     pub fn outputs(&self) -> Outputs {
-        self.valve.outputs(&self.x, &self.inputs())
+        self.valve.outputs(&self.x_out, &self.inputs())
     }
 
     /// Outputs of the current state with other inputs (direct feedthrough).
     pub fn outputs_with_inputs(&self, inputs: &Inputs) -> Outputs {
-        self.valve.outputs(&self.x, inputs)
+        self.valve.outputs(&self.x_out, inputs)
     }
 
     /// Time derivatives of the outputs: central differences along `x' = f(x, u)`
@@ -165,10 +259,10 @@ impl Simulation {
         let n = self.valve.dim();
         let u = self.inputs();
         let mut f = vec![0.0; n];
-        self.valve.derivatives(&self.x, &u, &mut f);
+        self.valve.derivatives(&self.x_out, &u, &mut f);
         let h = DT_OUTPUT_DERIVATIVE;
         let shifted = |sign: f64| {
-            let x: Vec<f64> = self.x.iter().zip(&f).map(|(x, d)| x + sign * h * d).collect();
+            let x: Vec<f64> = self.x_out.iter().zip(&f).map(|(x, d)| x + sign * h * d).collect();
             let s = self.slopes.to_array();
             let mut a = u.to_array();
             for (ai, si) in a.iter_mut().zip(s) {
@@ -194,12 +288,14 @@ impl Simulation {
     /// bit. The parameters are not part of it: the caller keeps them.
     pub fn encode(&self, out: &mut Vec<u8>) {
         put_f64(out, self.t);
+        put_f64(out, self.t_out);
         put_f64(out, self.t_inputs);
+        out.push(u8::from(self.changed));
         for v in self.inputs.to_array().into_iter().chain(self.slopes.to_array()) {
             put_f64(out, v);
         }
         out.extend_from_slice(&(self.x.len() as u64).to_le_bytes());
-        for &v in &self.x {
+        for &v in self.x.iter().chain(&self.x_out) {
             put_f64(out, v);
         }
         self.solver.encode(out);
@@ -211,7 +307,13 @@ impl Simulation {
         let mut r = bytes;
         let mut sim = Simulation::new(params.clone()).map_err(|e| e.message)?;
         sim.t = get_f64(&mut r)?;
+        sim.t_out = get_f64(&mut r)?;
         sim.t_inputs = get_f64(&mut r)?;
+        sim.changed = match take(&mut r, 1)?[0] {
+            0 => false,
+            1 => true,
+            b => return Err(format!("invalid flag byte {b}")),
+        };
         let mut a = [0.0; Inputs::LEN];
         let mut b = [0.0; Inputs::LEN];
         for v in a.iter_mut().chain(b.iter_mut()) {
@@ -223,7 +325,7 @@ impl Simulation {
         if n != sim.valve.dim() as u64 {
             return Err(format!("state has {n} entries, the model {}", sim.valve.dim()));
         }
-        for v in sim.x.iter_mut() {
+        for v in sim.x.iter_mut().chain(sim.x_out.iter_mut()) {
             *v = get_f64(&mut r)?;
         }
         let solver = Radau5::decode(&mut r)?;
@@ -234,9 +336,12 @@ impl Simulation {
         if !r.is_empty() {
             return Err(format!("{} bytes left over", r.len()));
         }
-        let finite = [sim.t, sim.t_inputs].iter().chain(&sim.x).chain(&a).chain(&b).all(|v| v.is_finite());
+        let finite = [sim.t, sim.t_out, sim.t_inputs].iter().chain(&sim.x).chain(&sim.x_out).chain(&a).chain(&b).all(|v| v.is_finite());
         if !finite {
             return Err("non-finite time, input or state".into());
+        }
+        if !(sim.t >= sim.t_out) {
+            return Err("integrator behind the communication point".into());
         }
         Ok(sim)
     }

@@ -212,6 +212,60 @@ fn held_inputs_jumping_at_every_step_are_integrated_accurately_without_restarts(
 }
 
 #[test]
+fn communication_points_passed_by_a_step_report_its_dense_output_accurately() {
+    // Constant inputs after the step, and the ramp with its slopes: the integrator
+    // steps past most 1 ms points and interpolates there.
+    for (current, t_end) in [(step40 as fn(f64) -> f64, 3.0), (ramp40, 4.6)] {
+        let (_, a, sim) = run(with_rtol(1e-6), t_end, 1e-3, current);
+        let (_, b, _) = run(with_rtol(1e-10), t_end, 1e-3, current);
+        let (worst, range) = (max_difference(&a, &b), range(&b));
+        // Measured 4e-7 (step) and 1.3e-6 (ramp) of the range.
+        assert!(worst < 5e-6 * range, "rtol 1e-6 vs 1e-10: {worst} Pa of {range} Pa");
+        // Far fewer steps than communication points.
+        let steps = sim.stats().accepted_steps as f64;
+        assert!(steps < 0.5 * t_end / 1e-3, "{steps} steps for {} points", t_end / 1e-3);
+    }
+}
+
+#[test]
+fn inputs_changed_after_the_integrator_passed_the_point_continue_from_the_integrated_state() {
+    // A: 1 ms points to 0.5 s (the integrator runs ahead); B: one call to 0.5 s,
+    // which lands there. Then both switch to 20 mA at 0.5 s.
+    let u = |i: f64| inputs(i, 15e6);
+    let mut a = Simulation::new(with_rtol(1e-8)).unwrap();
+    let mut b = Simulation::new(with_rtol(1e-8)).unwrap();
+    for sim in [&mut a, &mut b] {
+        sim.initialize(0.0, u(0.0)).unwrap();
+        sim.set_inputs(u(0.04), Inputs::ZERO);
+    }
+    for k in 1..=500 {
+        a.set_inputs(u(0.04), Inputs::ZERO);
+        a.advance(k as f64 * 1e-3).unwrap();
+    }
+    b.advance(0.5).unwrap();
+    let ahead = a.state().to_vec();
+    a.set_inputs(u(0.02), Inputs::ZERO);
+    b.set_inputs(u(0.02), Inputs::ZERO);
+    assert_eq!(a.time(), 0.5);
+    // The state at 0.5 s integrated again from the last step's start agrees
+    // with the interpolated one and with B's to the tolerance.
+    let nominal = a.valve().nominal();
+    let scaled = |x: &[f64], y: &[f64]| x.iter().zip(y).zip(&nominal).map(|((p, q), n)| (p - q).abs() / n.max(p.abs())).fold(0.0, f64::max);
+    assert!(scaled(a.state(), &ahead) < 1e-5, "{}", scaled(a.state(), &ahead));
+    assert!(scaled(a.state(), b.state()) < 1e-5, "{}", scaled(a.state(), b.state()));
+    let (mut pa, mut pb) = (Vec::new(), Vec::new());
+    for k in 501..=1000 {
+        let t = k as f64 * 1e-3;
+        a.advance(t).unwrap();
+        b.advance(t).unwrap();
+        pa.push(a.outputs().p_brake);
+        pb.push(b.outputs().p_brake);
+    }
+    let (worst, range) = (max_difference(&pa, &pb), range(&pb));
+    assert!(worst < 1e-6 * range.max(1e6), "after the change: {worst} Pa");
+}
+
+#[test]
 fn states_stay_finite_over_currents_and_supply_pressures() {
     for valve in [ValveType::Tsbpsv, ValveType::Prototype] {
         for &i in &[0.0, 0.02, -0.02, 0.04, -0.04] {

@@ -471,6 +471,59 @@ impl Radau5 {
         x: &mut [f64],
         t_end: f64,
     ) -> Result<(), SolverError> {
+        self.integrate(sys, t, x, t_end, true)
+    }
+
+    /// Integrate from `*t` until `*t >= t_end` with steps of the size the
+    /// error control chooses, the last one usually passing `t_end`; the
+    /// solution at `t_end` (or anywhere in the last step) is then available
+    /// from [`interpolate`](Self::interpolate). For communication points at
+    /// which nothing happens, this saves the shortened steps of
+    /// [`advance`](Self::advance). On error `*t` and `x` hold the last
+    /// accepted step; `t_end <= *t` is a no-op.
+    ///
+    /// ```
+    /// use brake_pressure_servo_valve::solver::{OdeSystem, Options, Radau5};
+    /// struct Decay;
+    /// impl OdeSystem for Decay {
+    ///     fn dim(&self) -> usize { 1 }
+    ///     fn rhs(&self, _t: f64, x: &[f64], dx: &mut [f64]) { dx[0] = -x[0]; }
+    /// }
+    /// let mut solver = Radau5::new(1, Options::new(1, 1e-8, 1e-12)).unwrap();
+    /// let (mut t, mut x) = (0.0, [1.0]);
+    /// solver.advance_past(&Decay, &mut t, &mut x, 0.5).unwrap();
+    /// assert!(t >= 0.5);
+    /// let mut at = [0.0];
+    /// assert!(solver.interpolate(0.5, &mut at));
+    /// assert!((at[0] - (-0.5f64).exp()).abs() < 1e-7);
+    /// ```
+    pub fn advance_past<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t: &mut f64,
+        x: &mut [f64],
+        t_end: f64,
+    ) -> Result<(), SolverError> {
+        if t_end.is_finite() && t_end <= *t {
+            return Ok(());
+        }
+        self.integrate(sys, t, x, t_end, false)
+    }
+
+    /// Start of the last accepted step (the interval `interpolate` covers is
+    /// from here to the current point), if there is one.
+    pub fn last_step_start(&self) -> Option<f64> {
+        (self.cont_valid && self.h_old > 0.0).then(|| self.t_cur - self.h_old)
+    }
+
+    fn integrate<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t: &mut f64,
+        x: &mut [f64],
+        t_end: f64,
+        land: bool,
+    ) -> Result<(), SolverError> {
         self.check_args(sys, *t, x)?;
         if !t_end.is_finite() {
             return Err(SolverError::InvalidInput { what: "end time is not finite" });
@@ -502,7 +555,9 @@ impl Radau5 {
             // (and h_min, unless t_end itself is closer).
             let floor = (4.0 * EPS * self.t_cur.abs()).max(self.options.h_min.min(0.5 * remaining));
             let h_prop = self.h.min(self.options.h_max).max(floor);
-            let (h, landing) = if h_prop >= remaining {
+            let (h, landing) = if !land {
+                (h_prop, false)
+            } else if h_prop >= remaining {
                 (remaining, true)
             } else if 2.0 * h_prop > remaining {
                 // Two equal steps instead of a long one and a sliver; the
@@ -527,7 +582,7 @@ impl Radau5 {
                 }
             }
         }
-        *t = t_end;
+        *t = if land { t_end } else { self.t_cur };
         Ok(())
     }
 
