@@ -120,6 +120,17 @@ impl IterationMatrices {
         }
     }
 
+    /// Solve with both factors, in place (one pass when both are sparse).
+    pub fn solve_both(&self, real: &mut [f64], cplx: &mut [Complex<f64>]) {
+        match &self.sparse {
+            Some(s) if !self.real_dense && !self.cplx_dense => s.solve_pair(&self.sp_real, real, &self.sp_cplx, cplx),
+            _ => {
+                self.solve_real(real);
+                self.solve_complex(cplx);
+            }
+        }
+    }
+
     /// Append the factors in use (not the scratch of the other kind).
     pub fn encode(&self, out: &mut Vec<u8>) {
         put_bool(out, self.real_dense);

@@ -893,8 +893,7 @@ impl Radau5 {
                     dw_cplx[i] = Complex::new(re, im);
                 }
             }
-            self.mats.solve_real(&mut self.ws.dw_real);
-            self.mats.solve_complex(&mut self.ws.dw_cplx);
+            self.mats.solve_both(&mut self.ws.dw_real, &mut self.ws.dw_cplx);
             self.stats.newton_iterations += 1;
             newt += 1;
 

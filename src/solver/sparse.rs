@@ -382,6 +382,46 @@ impl Symbolic {
             end = start;
         }
     }
+
+    /// Solve two systems with the same structure at once, `A x = a` and
+    /// `B y = b` (factors `va`, `vb` from [`Symbolic::factor`]): one pass over
+    /// the structure, the two substitutions interleaved (each is a chain of
+    /// dependent updates; side by side they overlap). Does nothing if a
+    /// length does not fit.
+    pub fn solve_pair<T: Scalar, U: Scalar>(&self, va: &[T], a: &mut [T], vb: &[U], b: &mut [U]) {
+        let n = self.n;
+        if va.len() != self.slots || vb.len() != self.slots || a.len() != n || b.len() != n {
+            return;
+        }
+        let nl = self.lower.len();
+        let (pa, la, ua) = (&va[..n], &va[n..n + nl], &va[n + nl..]);
+        let (pb, lb, ub) = (&vb[..n], &vb[n..n + nl], &vb[n + nl..]);
+        let mut start = 0usize;
+        for (k, &p) in self.order.iter().enumerate() {
+            let (ap, bp) = (a[p as usize], b[p as usize]);
+            let end = self.lower_ptr[k + 1] as usize;
+            for ((&i, &l), &m) in self.lower[start..end].iter().zip(&la[start..end]).zip(&lb[start..end]) {
+                let i = i as usize;
+                a[i] = a[i] - l * ap;
+                b[i] = b[i] - m * bp;
+            }
+            start = end;
+        }
+        let mut end = self.ucol.len();
+        for (k, &p) in self.order.iter().enumerate().rev() {
+            let p = p as usize;
+            let (ap, bp) = (a[p] * pa[k], b[p] * pb[k]);
+            a[p] = ap;
+            b[p] = bp;
+            let start = self.ucol_ptr[k] as usize;
+            for ((&i, &u), &w) in self.ucol[start..end].iter().zip(&ua[start..end]).zip(&ub[start..end]) {
+                let i = i as usize;
+                a[i] = a[i] - u * ap;
+                b[i] = b[i] - w * bp;
+            }
+            end = start;
+        }
+    }
 }
 
 /// Columns of a sparse Jacobian that finite differences can estimate together:
@@ -535,10 +575,16 @@ mod tests {
             for &(i, j, v) in &a {
                 bc[i] += Complex::new(v, if i == j { 2.0 } else { 0.0 }) * xc[j];
             }
+            let mut bc2 = bc.clone();
             s.solve(&cv, &mut bc);
             for (xi, bi) in xc.iter().zip(&bc) {
                 assert!((xi - bi).norm() < 1e-12);
             }
+            // Both at once, bit for bit as one at a time.
+            let mut b2 = matvec(n, &a, &x);
+            s.solve_pair(&vals, &mut b2, &cv, &mut bc2);
+            assert_eq!(b2, b);
+            assert_eq!(bc2, bc);
         }
     }
 
