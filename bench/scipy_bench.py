@@ -140,7 +140,7 @@ def main():
     d_ref = float(np.max(np.abs(chk["pb"] - ref_step)))
     d_ref_end = abs(float(chk["pb"][-1] - ref_step[-1]))
 
-    print(f"## 2. The independent scipy implementation (solve_ivp, atol = rtol × nominal, jac= its grouped FD Jacobian), at rtol {fmt_rtol(RTOL)} and at equal accuracy\n")
+    print(f"## The independent scipy implementation (solve_ivp, atol = rtol × nominal, jac= its grouped FD Jacobian), at rtol {fmt_rtol(RTOL)} and at equal accuracy\n")
     print(
         "Accuracy metric: the error of a run is the largest |p_brake − p_brake_ref| in Pa over the 1 ms output points "
         "(one call to 3 s: the final value only; the 0.1 ms problem: every 10th point), with the reference the same "
