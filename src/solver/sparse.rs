@@ -86,7 +86,9 @@ impl Scalar for Complex<f64> {
     }
     #[inline]
     fn recip(self) -> Self {
-        Complex::new(1.0, 0.0) / self
+        // One division: conj(z) / |z|^2.
+        let r = 1.0 / (self.re * self.re + self.im * self.im);
+        Complex::new(self.re * r, -self.im * r)
     }
 }
 
@@ -119,6 +121,9 @@ pub struct Symbolic {
     update: Vec<u32>,
     /// Slot of every structural entry, `(row, col) -> slot`, sorted by `(row, col)`.
     entries: Vec<(u32, u32, u32)>,
+    /// Row and column of every slot, in slot order.
+    slot_row: Vec<u32>,
+    slot_col: Vec<u32>,
     /// Entries of the symmetrised, filled structure (the number of slots).
     slots: usize,
     /// Entries added by the elimination beyond the symmetrised pattern.
@@ -239,7 +244,12 @@ impl Symbolic {
         }
         let mut entries: Vec<(u32, u32, u32)> = slot_of.iter().map(|(&(i, j), &s)| (i as u32, j as u32, s)).collect();
         entries.sort_unstable();
-        Ok(Symbolic { n, order, diag, lower_ptr, lower, upper_ptr, upper, ucol_ptr, ucol, update, entries, slots, fill })
+        let (mut slot_row, mut slot_col) = (vec![0u32; slots], vec![0u32; slots]);
+        for &(i, j, s) in &entries {
+            slot_row[s as usize] = i;
+            slot_col[s as usize] = j;
+        }
+        Ok(Symbolic { n, order, diag, lower_ptr, lower, upper_ptr, upper, ucol_ptr, ucol, update, entries, slot_row, slot_col, slots, fill })
     }
 
     /// Dimension.
@@ -290,8 +300,8 @@ impl Symbolic {
         // (|A| w)_i before the factorisation overwrites A.
         let (aw, luw) = work.split_at_mut(n);
         aw.iter_mut().for_each(|v| *v = 0.0);
-        for &(i, j, slot) in &self.entries {
-            aw[i as usize] += vals[slot as usize].modulus() * weights[j as usize];
+        for ((v, &i), &j) in vals.iter().zip(&self.slot_row).zip(&self.slot_col) {
+            aw[i as usize] += v.modulus() * weights[j as usize];
         }
         let mut upd = 0usize;
         for k in 0..n {
@@ -301,7 +311,11 @@ impl Symbolic {
             if !(m > 0.0 && m.is_finite()) {
                 return Err(Singular { column: p });
             }
+            // |u_pp| w_p starts the growth sum; the slot keeps the reciprocal
+            // (no later step reads an earlier pivot).
+            luw[p] = m * weights[p];
             let inv = d.recip();
+            vals[k] = inv;
             let (l0, l1) = (self.lower_ptr[k] as usize, self.lower_ptr[k + 1] as usize);
             let u0 = self.upper_ptr[k] as usize;
             let len = l1 - l0;
@@ -323,7 +337,7 @@ impl Symbolic {
             let p = self.order[k] as usize;
             let (l0, l1) = (self.lower_ptr[k] as usize, self.lower_ptr[k + 1] as usize);
             let u0 = self.upper_ptr[k] as usize;
-            let mut v = vals[k].modulus() * weights[p];
+            let mut v = luw[p];
             for a in 0..(l1 - l0) {
                 let j = self.lower[l0 + a] as usize;
                 v += vals[self.upper[u0 + a] as usize].modulus() * weights[j];
@@ -342,10 +356,6 @@ impl Symbolic {
             if !(luw[i] <= GROWTH_LIMIT * aw[i]) {
                 return Err(Singular { column: i });
             }
-        }
-        // The solves multiply by the pivots' reciprocals.
-        for v in &mut vals[..n] {
-            *v = v.recip();
         }
         Ok(())
     }
