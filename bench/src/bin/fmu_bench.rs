@@ -550,9 +550,11 @@ fn main() {
 
     // 4a. throughput on 1 and 2 threads.
     println!("## Throughput and line segments\n");
-    let per_thread = if quick { 2 } else { 6 };
-    let mut rate = [0.0; 2];
-    for threads in [1usize, 2] {
+    // Rounds alternate 1 and 2 threads after a warm-up; the best round of each counts
+    // (a round is short, so a slower clock or another process in one round shows up).
+    let (per_thread, rounds) = if quick { (10, 2) } else { (40, 5) };
+    let mut rate = [0.0f64; 2];
+    let round = |threads: usize| {
         let t0 = Instant::now();
         std::thread::scope(|s| {
             for _ in 0..threads {
@@ -564,9 +566,15 @@ fn main() {
                 });
             }
         });
-        rate[threads - 1] = (threads * per_thread) as f64 / t0.elapsed().as_secs_f64();
+        (threads * per_thread) as f64 / t0.elapsed().as_secs_f64()
+    };
+    round(2);
+    for _ in 0..rounds {
+        for threads in [1usize, 2] {
+            rate[threads - 1] = rate[threads - 1].max(round(threads));
+        }
     }
-    println!("Independent instances, each the 40 mA step with 3000 doSteps of 1 ms (including instantiation), {per_thread} per thread:\n");
+    println!("Independent instances, each the 40 mA step with 3000 doSteps of 1 ms (including instantiation), {per_thread} per thread; best of {rounds} alternating rounds after a warm-up:\n");
     println!("| threads | runs/s | simulated s per wall s | speed-up |");
     println!("|---:|---:|---:|---:|");
     for (k, r) in rate.iter().enumerate() {
