@@ -414,3 +414,18 @@ pub fn equal_accuracy_table(case: &Case, runs: &[Result<Run, (Method, f64, Strin
     }
     s
 }
+
+/// The paper's 40 mA ramp of the FMU benchmarks (up over 1.5 s, held 1.5 s, down over
+/// 1.5 s): current [A] and its slope [A/s] at `t` (the slope of the piece `t` starts).
+pub fn ramp(t: f64) -> (f64, f64) {
+    let r = 0.04 / 1.5;
+    if t < 1.5 - 1e-12 {
+        (r * t, r)
+    } else if t < 3.0 - 1e-12 {
+        (0.04, 0.0)
+    } else if t < 4.5 - 1e-12 {
+        (0.04 - r * (t - 3.0), -r)
+    } else {
+        (0.0, 0.0)
+    }
+}

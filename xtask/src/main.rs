@@ -338,7 +338,7 @@ fn bench_profile(fmu_bench: &Path, so: &Path, dir: &Path) -> String {
     format!(
         "## Where doStep time goes (callgrind, 40 mA step, 3000 doSteps of 1 ms)\n\n\
          Exclusive instruction counts of the whole run (instantiation and the initial equilibrium included, well under 1 %), \
-         by the module of the function; instructions, not time (cache misses are not weighed). The model includes `libm` (`pow`); \
+         by the module of the function; instructions, not time (cache misses are not weighed). The model includes `libm` (`sincos`; also the few `pow` calls of the integrator's step-size control); \
          the FMI layer includes `src/fmu.rs` and `Simulation`; the linear algebra includes `solver::iteration` (forming the iteration matrices and choosing the sparse or the dense factors).\n\n\
          | part | instructions | share |\n|---|---:|---:|\n\
          | FMI layer and glue (`fmi`, `fmu`, `simulation`) | {fmi:.0} | {:.2} % |\n\

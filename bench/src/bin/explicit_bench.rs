@@ -36,19 +36,7 @@ enum Problem {
     Ramp,
 }
 
-/// The ramp of `fmu_bench`: current [A] and its slope [A/s] at `t`.
-fn ramp(t: f64) -> (f64, f64) {
-    let r = 0.04 / 1.5;
-    if t < 1.5 - 1e-12 {
-        (r * t, r)
-    } else if t < 3.0 - 1e-12 {
-        (0.04, 0.0)
-    } else if t < 4.5 - 1e-12 {
-        (0.04 - r * (t - 3.0), -r)
-    } else {
-        (0.0, 0.0)
-    }
-}
+use bpsv_bench::ramp;
 
 impl Problem {
     fn name(self) -> String {
@@ -197,6 +185,40 @@ struct Explicit<'a> {
     reference: &'a [f64],
 }
 
+/// Scratch of the classical fourth-order Runge-Kutta step.
+struct Rk4 {
+    k: [Vec<f64>; 4],
+    tmp: Vec<f64>,
+}
+
+impl Rk4 {
+    fn new(n: usize) -> Rk4 {
+        Rk4 { k: [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]], tmp: vec![0.0; n] }
+    }
+
+    /// One step of size `h` from `(t, x)`, the inputs at time `t` given by `u`.
+    fn step(&mut self, valve: &Valve, x: &mut [f64], u: impl Fn(f64) -> Inputs, t: f64, h: f64) {
+        let [k1, k2, k3, k4] = &mut self.k;
+        let tmp = &mut self.tmp;
+        valve.derivatives(x, &u(t), k1);
+        for i in 0..x.len() {
+            tmp[i] = x[i] + 0.5 * h * k1[i];
+        }
+        valve.derivatives(tmp, &u(t + 0.5 * h), k2);
+        for i in 0..x.len() {
+            tmp[i] = x[i] + 0.5 * h * k2[i];
+        }
+        valve.derivatives(tmp, &u(t + 0.5 * h), k3);
+        for i in 0..x.len() {
+            tmp[i] = x[i] + h * k3[i];
+        }
+        valve.derivatives(tmp, &u(t + h), k4);
+        for i in 0..x.len() {
+            x[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        }
+    }
+}
+
 impl Explicit<'_> {
     /// Integrate `problem` over its first `n_comm` communication steps with `method` at the
     /// step `h_request` fitted to the communication step; stop at the first non-finite state
@@ -207,7 +229,7 @@ impl Explicit<'_> {
         let nsub = ((hc / h_request) * (1.0 - 1e-12)).ceil().max(1.0) as u64;
         let h = hc / nsub as f64;
         let mut x = self.x0.clone();
-        let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let (mut k1, mut rk4) = (vec![0.0; n], Rk4::new(n));
         let mut rhs = 0u64;
         let mut err: f64 = 0.0;
         let finite = |x: &[f64]| x.iter().all(|v| v.is_finite());
@@ -225,24 +247,7 @@ impl Explicit<'_> {
                             x[i] += h * k1[i];
                         }
                     }
-                    Method::Rk4 => {
-                        self.valve.derivatives(&x, &u(t), &mut k1);
-                        for i in 0..n {
-                            tmp[i] = x[i] + 0.5 * h * k1[i];
-                        }
-                        self.valve.derivatives(&tmp, &u(t + 0.5 * h), &mut k2);
-                        for i in 0..n {
-                            tmp[i] = x[i] + 0.5 * h * k2[i];
-                        }
-                        self.valve.derivatives(&tmp, &u(t + 0.5 * h), &mut k3);
-                        for i in 0..n {
-                            tmp[i] = x[i] + h * k3[i];
-                        }
-                        self.valve.derivatives(&tmp, &u(t + h), &mut k4);
-                        for i in 0..n {
-                            x[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-                        }
-                    }
+                    Method::Rk4 => rk4.step(self.valve, &mut x, u, t, h),
                 }
                 rhs += method.stages();
                 if j % 4096 == 4095 && !finite(&x) {
@@ -850,25 +855,10 @@ fn switch_crossings(valve: &Valve, x0: &[f64], h: f64, t_max: f64) -> Vec<(Strin
     let mut x = x0.to_vec();
     let start = side(&x);
     let mut found: Vec<Option<f64>> = vec![None; switches.len()];
-    let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut rk4 = Rk4::new(n);
     let steps = (t_max / h).ceil() as u64;
     for s in 0..steps {
-        valve.derivatives(&x, &u, &mut k1);
-        for i in 0..n {
-            tmp[i] = x[i] + 0.5 * h * k1[i];
-        }
-        valve.derivatives(&tmp, &u, &mut k2);
-        for i in 0..n {
-            tmp[i] = x[i] + 0.5 * h * k2[i];
-        }
-        valve.derivatives(&tmp, &u, &mut k3);
-        for i in 0..n {
-            tmp[i] = x[i] + h * k3[i];
-        }
-        valve.derivatives(&tmp, &u, &mut k4);
-        for i in 0..n {
-            x[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-        }
+        rk4.step(valve, &mut x, |_| u, s as f64 * h, h);
         for (k, now) in side(&x).into_iter().enumerate() {
             if found[k].is_none() && now != start[k] {
                 found[k] = Some((s + 1) as f64 * h);
@@ -888,24 +878,9 @@ fn rk4_orders(valve: &Valve, x0: &[f64], h: f64, win: f64) -> (Vec<(f64, f64)>, 
         let nsub = (win / h_request).ceil() as u64;
         let h = win / nsub as f64;
         let mut x = x0.to_vec();
-        let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        for _ in 0..nsub {
-            valve.derivatives(&x, &u, &mut k1);
-            for i in 0..n {
-                tmp[i] = x[i] + 0.5 * h * k1[i];
-            }
-            valve.derivatives(&tmp, &u, &mut k2);
-            for i in 0..n {
-                tmp[i] = x[i] + 0.5 * h * k2[i];
-            }
-            valve.derivatives(&tmp, &u, &mut k3);
-            for i in 0..n {
-                tmp[i] = x[i] + h * k3[i];
-            }
-            valve.derivatives(&tmp, &u, &mut k4);
-            for i in 0..n {
-                x[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-            }
+        let mut rk4 = Rk4::new(n);
+        for j in 0..nsub {
+            rk4.step(valve, &mut x, |_| u, j as f64 * h, h);
         }
         (h, x)
     };

@@ -272,18 +272,7 @@ enum Problem {
     Ramp(bool),
 }
 
-fn ramp(t: f64) -> (f64, f64) {
-    let r = 0.04 / 1.5;
-    if t < 1.5 - 1e-12 {
-        (r * t, r)
-    } else if t < 3.0 - 1e-12 {
-        (0.04, 0.0)
-    } else if t < 4.5 - 1e-12 {
-        (0.04 - r * (t - 3.0), -r)
-    } else {
-        (0.0, 0.0)
-    }
-}
+use bpsv_bench::ramp;
 
 impl Problem {
     fn name(self) -> String {
