@@ -219,6 +219,10 @@ pub struct Radau5 {
     first: bool,
     /// The previous attempt was rejected.
     reject: bool,
+    /// No step accepted since the last `discontinuity`.
+    after_jump: bool,
+    /// The first step accepted after the last discontinuity (0: none yet).
+    h_jump: f64,
 
     /// Cached current point.
     have_point: bool,
@@ -321,6 +325,8 @@ impl Radau5 {
             have_pred: false,
             first: true,
             reject: false,
+            after_jump: false,
+            h_jump: 0.0,
             have_point: false,
             t_cur: 0.0,
             x_cur: vec![0.0; n],
@@ -377,6 +383,8 @@ impl Radau5 {
         self.have_pred = false;
         self.first = true;
         self.reject = false;
+        self.after_jump = false;
+        self.h_jump = 0.0;
         self.have_point = false;
         self.f_valid = false;
         self.jac_current = false;
@@ -401,6 +409,12 @@ impl Radau5 {
     pub fn discontinuity(&mut self) {
         self.f_valid = false;
         self.have_pred = false;
+        // Sampled inputs jump alike at every communication point: start with
+        // the step that was the first accepted after the previous jump.
+        if self.h_jump > 0.0 {
+            self.h = self.h.min(self.h_jump);
+        }
+        self.after_jump = true;
     }
 
     /// Declare the Jacobian stale: it is re-evaluated (and the iteration
@@ -1024,6 +1038,10 @@ impl Radau5 {
         self.h_old = h;
         self.cont_valid = true;
         self.first = false;
+        if self.after_jump {
+            self.after_jump = false;
+            self.h_jump = h;
+        }
         self.jac_current = false;
         // Jacobian reuse (RADAU5): keep it while Newton contracts fast.
         self.jac_stale = self.theta > self.options.theta_jac;
@@ -1164,6 +1182,8 @@ impl Radau5 {
         put_bool(out, self.have_pred);
         put_bool(out, self.first);
         put_bool(out, self.reject);
+        put_bool(out, self.after_jump);
+        put_f64(out, self.h_jump);
 
         put_bool(out, self.have_point);
         put_f64(out, self.t_cur);
@@ -1239,6 +1259,8 @@ impl Radau5 {
         s.have_pred = get_bool(bytes, "have_pred")?;
         s.first = get_bool(bytes, "first")?;
         s.reject = get_bool(bytes, "reject")?;
+        s.after_jump = get_bool(bytes, "after_jump")?;
+        s.h_jump = get_f64(bytes, "h_jump")?;
 
         s.have_point = get_bool(bytes, "have_point")?;
         s.t_cur = get_f64(bytes, "t")?;
@@ -1268,8 +1290,8 @@ impl Radau5 {
         s.stats.newton_iterations = get_u64(bytes, "statistics")?;
         s.stats.dense_fallbacks = get_u64(bytes, "statistics")?;
 
-        let finite = [s.h, s.h_acc, s.err_acc, s.t_cur, s.theta, s.faccon, s.lu_h, s.h_old];
-        if finite.iter().any(|v| !v.is_finite()) || s.h < 0.0 || s.h_old < 0.0 || s.lu_h < 0.0 {
+        let finite = [s.h, s.h_acc, s.err_acc, s.t_cur, s.theta, s.faccon, s.lu_h, s.h_old, s.h_jump];
+        if finite.iter().any(|v| !v.is_finite()) || s.h < 0.0 || s.h_old < 0.0 || s.lu_h < 0.0 || s.h_jump < 0.0 {
             return Err("solver state: invalid step-size data".to_string());
         }
         Ok(s)
