@@ -22,6 +22,15 @@ pub struct Line {
     pub l_seg: f64,
     /// Volume of each node [m³], `segments + 1` entries.
     pub node_volume: Vec<f64>,
+    /// Reciprocals of the node volumes [1/m³] (the rates multiply by them).
+    inv_node_volume: Vec<f64>,
+}
+
+/// What the friction law needs of the oil and the geometry, computed once per evaluation.
+struct Friction {
+    inv_area: f64,
+    re_per_velocity: f64,
+    drop_per_fre_velocity: f64,
 }
 
 impl Line {
@@ -33,7 +42,8 @@ impl Line {
         let mut node_volume = vec![v_seg; segments + 1];
         node_volume[0] = v_start + 0.5 * v_seg;
         node_volume[segments] = v_end + 0.5 * v_seg;
-        Line { segments, d, area, l_seg, node_volume }
+        let inv_node_volume = node_volume.iter().map(|v| 1.0 / v).collect();
+        Line { segments, d, area, l_seg, node_volume, inv_node_volume }
     }
 
     /// Volume of the line itself [m³].
@@ -43,14 +53,23 @@ impl Line {
 
     /// Pressure drop of wall friction over one segment at flow `q` [Pa].
     pub fn friction(&self, q: f64, rho: f64, nu: f64) -> f64 {
-        let v = q / self.area;
-        let re = (v * v + 1e-12).sqrt() * self.d / nu;
+        self.friction_drop(q, &self.friction_constants(rho, nu))
+    }
+
+    fn friction_constants(&self, rho: f64, nu: f64) -> Friction {
+        Friction { inv_area: 1.0 / self.area, re_per_velocity: self.d / nu, drop_per_fre_velocity: rho * nu * self.l_seg / (2.0 * self.d * self.d) }
+    }
+
+    #[inline]
+    fn friction_drop(&self, q: f64, c: &Friction) -> f64 {
+        let v = q * c.inv_area;
+        let re = (v * v + 1e-12).sqrt() * c.re_per_velocity;
         // f·Re, the larger of laminar 64 and Blasius 0.316·Re^¾, blended by a
         // 4-norm; (0.316·Re^¾)⁴ = 0.316⁴·Re³ needs no power function.
         const LAMINAR4: f64 = 64.0 * 64.0 * 64.0 * 64.0;
         const BLASIUS4: f64 = 0.316 * 0.316 * 0.316 * 0.316;
         let f_re = (LAMINAR4 + BLASIUS4 * re * re * re).sqrt().sqrt();
-        f_re * rho * nu * self.l_seg * v / (2.0 * self.d * self.d)
+        f_re * c.drop_per_fre_velocity * v
     }
 
     /// Rates of the line's states.
@@ -59,14 +78,15 @@ impl Line {
     /// `q_in` enters node 0 and `q_out` leaves the last node. Writes `dp` and `dq`.
     pub fn rates(&self, beta: f64, rho: f64, nu: f64, p: &[f64], q: &[f64], q_in: f64, q_out: f64, dp: &mut [f64], dq: &mut [f64]) {
         let n = self.segments;
-        let inertance = rho * self.l_seg / self.area;
+        let inv_inertance = self.area / (rho * self.l_seg);
+        let c = self.friction_constants(rho, nu);
         for k in 0..n {
-            dq[k] = (p[k] - p[k + 1] - self.friction(q[k], rho, nu)) / inertance;
+            dq[k] = (p[k] - p[k + 1] - self.friction_drop(q[k], &c)) * inv_inertance;
         }
         for k in 0..=n {
             let inflow = if k == 0 { q_in } else { q[k - 1] };
             let outflow = if k == n { q_out } else { q[k] };
-            dp[k] = beta / self.node_volume[k] * (inflow - outflow);
+            dp[k] = beta * self.inv_node_volume[k] * (inflow - outflow);
         }
     }
 }

@@ -52,7 +52,8 @@ impl std::error::Error for ModelError {}
 /// The assembled valve-actuator-return-line system: parameters and what is derived from them.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Valve {
-    /// The parameters, as set by the user.
+    /// The parameters, as set by the user. What is derived from them is computed in
+    /// [`Valve::new`]: for other parameters build a new `Valve`.
     pub params: Parameters,
     /// Where each state lives in the state vector.
     pub layout: Layout,
@@ -69,6 +70,22 @@ pub struct Valve {
     /// Scale of every regularisation width (metering openings, relief lift, end stops);
     /// 1 by default. The tests change it to show that the smoothing is below the tolerance.
     pub smoothing: f64,
+    /// Constants of the right-hand side that depend on parameters only.
+    derived: Derived,
+}
+
+/// What the right-hand side needs of the parameters beyond their values, computed once
+/// in [`Valve::new`] instead of at every evaluation (square roots, a sine and a cosine).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Derived {
+    /// Critical damping of the contacts: armature [N·m·s/rad], power spool (the
+    /// prototype's when it is the prototype), piston, relief cone [N·s/m].
+    armature_stop: f64,
+    spool_stop: f64,
+    piston_stop: f64,
+    cone_stop: f64,
+    /// sin α, cos α of the relief cone.
+    cone: (f64, f64),
 }
 
 /// Every flow of the circuit at one instant [m³/s]; for balances and outputs.
@@ -137,6 +154,16 @@ impl Valve {
             relief_conductance,
             quiescent_flow,
             smoothing: 1.0,
+            derived: Derived {
+                armature_stop: torque_motor::stop_damping(&p.torque_motor),
+                spool_stop: spool::stop_damping(match p.valve {
+                    ValveType::Tsbpsv => p.spool.Mv,
+                    ValveType::Prototype => p.prototype.Mc,
+                }),
+                piston_stop: actuator::stop_damping(&p.actuator),
+                cone_stop: relief_valve::stop_damping(&p.relief_valve),
+                cone: relief_valve::cone_angle(&p.relief_valve),
+            },
             params,
         })
     }
@@ -180,7 +207,7 @@ impl Valve {
             brake_to_return: m.brake_to_return,
             nozzle: jet_pipe::nozzle_flow(&p.jet_pipe, p.oil.rho, u.p_supply, p_h),
             pilot: jet_pipe::load_flow(&p.jet_pipe, u.p_supply, x[Layout::THETA], x[Layout::P_PILOT]),
-            relief: relief_valve::cone_flow(&p.relief_valve, p.oil.rho, x[Layout::X_RELIEF], p_relief, self.smoothing),
+            relief: relief_valve::cone_flow(&p.relief_valve, self.derived.cone, p.oil.rho, x[Layout::X_RELIEF], p_relief, self.smoothing),
             control: self.relief_conductance * (p_relief - x[Layout::P_CONTROL]),
             actuator_leakage: p.actuator.Cb * x[l.brake_p + l.nb],
         }
@@ -190,6 +217,7 @@ impl Valve {
     pub fn derivatives(&self, x: &[f64], u: &Inputs, dx: &mut [f64]) {
         let p = &self.params;
         let l = &self.layout;
+        let d = &self.derived;
         let beta = p.oil.beta;
         let (rho, nu) = (p.oil.rho, p.oil.nu);
         let theta = x[Layout::THETA];
@@ -204,24 +232,24 @@ impl Valve {
 
         // Torque motor (Eq 1-2) and power stage (Eq 5 or Eq 17).
         let (feedback_torque, spool_acc) = match p.valve {
-            ValveType::Tsbpsv => (0.0, spool::acceleration(&p.spool, x[Layout::P_PILOT], p_b, p_h, xv, vv, self.smoothing)),
+            ValveType::Tsbpsv => (0.0, spool::acceleration(&p.spool, x[Layout::P_PILOT], p_b, p_h, xv, vv, d.spool_stop, self.smoothing)),
             ValveType::Prototype => (
                 prototype::feedback_torque(&p.prototype, theta, xv),
-                prototype::acceleration(&p.prototype, &p.spool, x[Layout::P_PILOT], p_b, p_h, theta, xv, vv, self.smoothing),
+                prototype::acceleration(&p.prototype, &p.spool, x[Layout::P_PILOT], p_b, p_h, theta, xv, vv, d.spool_stop, self.smoothing),
             ),
         };
         dx[Layout::THETA] = x[Layout::OMEGA];
-        dx[Layout::OMEGA] = torque_motor::acceleration(&p.torque_motor, u.current, theta, x[Layout::OMEGA], feedback_torque, self.smoothing);
+        dx[Layout::OMEGA] = torque_motor::acceleration(&p.torque_motor, u.current, theta, x[Layout::OMEGA], feedback_torque, d.armature_stop, self.smoothing);
         // Pilot chamber (Eq 4).
         dx[Layout::P_PILOT] = jet_pipe::load_pressure_rate(&p.jet_pipe, beta, f.pilot, p.spool.A1, vv);
         dx[Layout::X_SPOOL] = vv;
         dx[Layout::V_SPOOL] = spool_acc;
         // Brake actuator (Eq 8-9): its chamber is the brake line's last node.
         dx[Layout::Y_PISTON] = vy;
-        dx[Layout::V_PISTON] = actuator::acceleration(&p.actuator, p_brake, u.F_load, y, vy, self.smoothing);
+        dx[Layout::V_PISTON] = actuator::acceleration(&p.actuator, p_brake, u.F_load, y, vy, d.piston_stop, self.smoothing);
         // Relief valve (Eq 12-13).
         dx[Layout::X_RELIEF] = vj;
-        dx[Layout::V_RELIEF] = relief_valve::acceleration(&p.relief_valve, self.relief_preload, p_relief, x[Layout::P_CONTROL], xj, vj, self.smoothing);
+        dx[Layout::V_RELIEF] = relief_valve::acceleration(&p.relief_valve, self.relief_preload, p_relief, x[Layout::P_CONTROL], xj, vj, d.cone_stop, self.smoothing);
         dx[Layout::P_CONTROL] = relief_valve::control_pressure_rate(&p.relief_valve, beta, f.control, vj);
 
         // Brake line: load flow QL in at port B (Eq 7), actuator flow out (Eq 8).

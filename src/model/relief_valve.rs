@@ -13,15 +13,26 @@ const LIFT_WIDTH: f64 = 1e-8;
 /// `A(xj) = π·(D − xj·sinα·cosα)·xj·sinα = π·D·xj·sinα·(1 − xj·sin2α/(2D))`.
 /// The extracted Eq 11 shows `sin2α` without the factor 1/2, which the frustum
 /// geometry of Figure 6 gives; the small-lift form is `π·D·xj·sinα`.
-pub fn flow_area(p: &ReliefValveParameters, x: f64, smoothing: f64) -> f64 {
+/// `cone` is [`cone_angle`]`(p)`.
+pub fn flow_area(p: &ReliefValveParameters, cone: (f64, f64), x: f64, smoothing: f64) -> f64 {
     let h = pos(x, LIFT_WIDTH * smoothing);
-    let (s, c) = p.alpha.sin_cos();
+    let (s, c) = cone;
     std::f64::consts::PI * (p.D - h * s * c).max(0.0) * h * s
 }
 
+/// `(sin α, cos α)` of the cone's half angle, which the caller computes once.
+pub fn cone_angle(p: &ReliefValveParameters) -> (f64, f64) {
+    p.alpha.sin_cos()
+}
+
 /// Flow through the cone to the tank (Eq 10), the tank at 0 Pa gauge.
-pub fn cone_flow(p: &ReliefValveParameters, rho: f64, x: f64, p_in: f64, smoothing: f64) -> f64 {
-    orifice(p.Cdj * flow_area(p, x, smoothing), p_in, rho, p.dp_tr)
+pub fn cone_flow(p: &ReliefValveParameters, cone: (f64, f64), rho: f64, x: f64, p_in: f64, smoothing: f64) -> f64 {
+    orifice(p.Cdj * flow_area(p, cone, x, smoothing), p_in, rho, p.dp_tr)
+}
+
+/// Critical damping `2·√(k·Mj)` [N·s/m] of the seat and limit-slot contacts.
+pub fn stop_damping(p: &ReliefValveParameters) -> f64 {
+    2.0 * (STOP_STIFFNESS * p.Mj).sqrt()
 }
 
 /// Conductance of the laminar damping orifice (Eq 15): `Rc = π·δ⁴/(128·μ·l)`.
@@ -32,8 +43,9 @@ pub fn damping_conductance(p: &ReliefValveParameters, mu: f64) -> f64 {
 /// Cone acceleration (Eq 13):
 /// `Mj·xj'' = pcj·Aj − Kj·(xj + xj0) − ks·xj·ph − Bj·xj'`, plus the seat at 0
 /// and the limit slot at `x_max`.
-pub fn acceleration(p: &ReliefValveParameters, x_j0: f64, p_in: f64, p_cj: f64, x: f64, v: f64, smoothing: f64) -> f64 {
-    let c = 2.0 * (STOP_STIFFNESS * p.Mj).sqrt();
+/// `c` is [`stop_damping`]`(p)`.
+#[allow(clippy::too_many_arguments)]
+pub fn acceleration(p: &ReliefValveParameters, x_j0: f64, p_in: f64, p_cj: f64, x: f64, v: f64, c: f64, smoothing: f64) -> f64 {
     let w = STOP_WIDTH * smoothing;
     let stops = lower_stop(x, v, 0.0, STOP_STIFFNESS, c, w) + upper_stop(x, v, p.x_max, STOP_STIFFNESS, c, w);
     let flow_force = p.ks * pos(x, LIFT_WIDTH * smoothing) * p_in;
@@ -50,7 +62,8 @@ pub fn control_pressure_rate(p: &ReliefValveParameters, beta: f64, q_c: f64, v: 
 /// At rest `pcj = ph` and Eq 13 gives `p_set·Aj = Kj·(xj + xj0) + ks·xj·p_set`,
 /// with `xj` the lift that passes `q` at `p_set` (Eq 10-11).
 pub fn preload_for(p: &ReliefValveParameters, rho: f64, q: f64, smoothing: f64) -> Result<(f64, f64), String> {
-    let q_max = cone_flow(p, rho, p.x_max, p.p_set, smoothing);
+    let cone = cone_angle(p);
+    let q_max = cone_flow(p, cone, rho, p.x_max, p.p_set, smoothing);
     if !(q >= 0.0 && q < q_max) {
         return Err(format!(
             "relief valve: quiescent flow {q:.3e} m3/s needs more than the lift limit x_max = {:.3e} m passes at p_set ({q_max:.3e} m3/s)",
@@ -61,7 +74,7 @@ pub fn preload_for(p: &ReliefValveParameters, rho: f64, q: f64, smoothing: f64) 
     let (mut lo, mut hi) = (0.0, p.x_max);
     for _ in 0..200 {
         let mid = 0.5 * (lo + hi);
-        if cone_flow(p, rho, mid, p.p_set, smoothing) < q { lo = mid } else { hi = mid }
+        if cone_flow(p, cone, rho, mid, p.p_set, smoothing) < q { lo = mid } else { hi = mid }
         if hi - lo <= 1e-16 { break; }
     }
     let x = 0.5 * (lo + hi);

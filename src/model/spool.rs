@@ -10,22 +10,28 @@ const STOP_WIDTH: f64 = 1e-9;
 /// Width [m] of the smooth positive part used for the metering openings.
 const OPENING_WIDTH: f64 = 1e-8;
 
-/// Contact force of the spool's end stops at ±`x_max` (critically damped contact).
+/// Critical damping `2·√(k·m)` [N·s/m] of the end-stop contact of a spool of mass `mass`.
+pub fn stop_damping(mass: f64) -> f64 {
+    2.0 * (STOP_STIFFNESS * mass).sqrt()
+}
+
+/// Contact force of the spool's end stops at ±`x_max`, damped by `damping`
+/// ([`stop_damping`] of the spool's mass: critically).
 /// `smoothing` scales the regularisation widths (1 by default; see [`crate::model::Valve::smoothing`]).
-pub fn stop_force(x_max: f64, mass: f64, x: f64, v: f64, smoothing: f64) -> f64 {
-    let c = 2.0 * (STOP_STIFFNESS * mass).sqrt();
+pub fn stop_force(x_max: f64, damping: f64, x: f64, v: f64, smoothing: f64) -> f64 {
     let w = STOP_WIDTH * smoothing;
-    upper_stop(x, v, x_max, STOP_STIFFNESS, c, w) + lower_stop(x, v, -x_max, STOP_STIFFNESS, c, w)
+    upper_stop(x, v, x_max, STOP_STIFFNESS, damping, w) + lower_stop(x, v, -x_max, STOP_STIFFNESS, damping, w)
 }
 
 /// Spool acceleration (Eq 5):
 /// `Mv·xv'' = pL·A1 + ph·A2 − pb·A2 − Bv·xv' − K·(xv + xv0) − Kf·xv`, plus the end stops.
 /// `p_b` and `p_h` are the pressures at the valve's ports B and H, which the
-/// feedback channels connect to the two spool ends.
-pub fn acceleration(p: &SpoolParameters, p_load: f64, p_b: f64, p_h: f64, x: f64, v: f64, smoothing: f64) -> f64 {
+/// feedback channels connect to the two spool ends; `stop_damping` is
+/// [`stop_damping`]`(p.Mv)`.
+pub fn acceleration(p: &SpoolParameters, p_load: f64, p_b: f64, p_h: f64, x: f64, v: f64, stop_damping: f64, smoothing: f64) -> f64 {
     let hydraulic = p_load * p.A1 + (p_h - p_b) * p.A2;
     let springs = p.K * (x + p.x_v0) + p.Kf * x;
-    (hydraulic - p.Bv * v - springs + stop_force(p.x_max, p.Mv, x, v, smoothing)) / p.Mv
+    (hydraulic - p.Bv * v - springs + stop_force(p.x_max, stop_damping, x, v, smoothing)) / p.Mv
 }
 
 /// Flows through the two metering edges of the middle land (Eq 7, regularised).
