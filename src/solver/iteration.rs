@@ -45,6 +45,9 @@ impl IterationMatrices {
     pub fn new(n: usize, pattern: Option<&[(usize, usize)]>) -> Result<Self, &'static str> {
         let sparse = pattern.map(|p| Symbolic::new(n, p)).transpose()?;
         let slots = sparse.as_ref().map_or(0, Symbolic::slots);
+        // Until the first factorisation the factors are the (empty) sparse ones, which
+        // keeps a serialized fresh integrator small.
+        let dense = sparse.is_none();
         Ok(IterationMatrices {
             n,
             sparse,
@@ -54,8 +57,8 @@ impl IterationMatrices {
             piv_real: vec![0; n],
             dense_cplx: vec![Complex::new(0.0, 0.0); n * n],
             piv_cplx: vec![0; n],
-            real_dense: true,
-            cplx_dense: true,
+            real_dense: dense,
+            cplx_dense: dense,
             work: vec![0.0; 2 * n],
         })
     }

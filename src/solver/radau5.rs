@@ -1191,7 +1191,14 @@ impl Radau5 {
         put_f64s(out, &self.f_cur);
         put_bool(out, self.f_valid);
 
-        put_f64s(out, &self.jac);
+        if self.pattern_mask.is_empty() {
+            put_f64s(out, &self.jac);
+        } else {
+            // With a declared structure every other entry is zero.
+            for (v, _) in self.jac.iter().zip(&self.pattern_mask).filter(|(_, &k)| k) {
+                put_f64(out, *v);
+            }
+        }
         put_bool(out, self.jac_current);
         put_bool(out, self.jac_stale);
         put_f64(out, self.theta);
@@ -1225,8 +1232,9 @@ impl Radau5 {
     pub fn decode(bytes: &mut &[u8]) -> Result<Self, String> {
         let n64 = get_u64(bytes, "dimension")?;
         let n = usize::try_from(n64).map_err(|_| "solver state: dimension too large".to_string())?;
-        // The Jacobian alone takes 8 n^2 bytes: refuse dimensions the input can not hold.
-        let need = n.checked_mul(n).and_then(|v| v.checked_mul(8));
+        // The state and its derivative alone take 16 n bytes: refuse dimensions the
+        // input can not hold (before anything of that size is allocated).
+        let need = n.checked_mul(16);
         if need.is_none_or(|need| need > bytes.len()) && n > 0 {
             return Err(format!("solver state truncated or corrupt (dimension {n64})"));
         }
@@ -1251,6 +1259,14 @@ impl Radau5 {
             }
             options.jacobian_pattern = Some(p);
         }
+        // Without a structure the Jacobian follows in 8 n^2 bytes. With one, only its
+        // entries do; a corrupt dimension is then bounded by a pattern of at least n
+        // entries (16 bytes each, read above) before Radau5::new allocates 32 n^2 bytes.
+        let dense_jac = n.checked_mul(n).and_then(|v| v.checked_mul(8));
+        let pattern_ok = options.jacobian_pattern.as_ref().is_some_and(|p| p.len() >= n);
+        if !pattern_ok && dense_jac.is_none_or(|need| need > bytes.len()) && n > 0 {
+            return Err(format!("solver state truncated or corrupt (dimension {n64})"));
+        }
         let mut s = Radau5::new(n, options).map_err(|e| format!("solver state: {e}"))?;
 
         s.h = get_f64(bytes, "h")?;
@@ -1268,7 +1284,15 @@ impl Radau5 {
         s.f_cur = get_f64s(bytes, n, "f")?;
         s.f_valid = get_bool(bytes, "f_valid")?;
 
-        s.jac = get_f64s(bytes, n * n, "jacobian")?;
+        if s.pattern_mask.is_empty() {
+            s.jac = get_f64s(bytes, n * n, "jacobian")?;
+        } else {
+            let entries = s.pattern_mask.iter().filter(|&&k| k).count();
+            let mut values = get_f64s(bytes, entries, "jacobian")?.into_iter();
+            for (v, &k) in s.jac.iter_mut().zip(&s.pattern_mask) {
+                *v = if k { values.next().unwrap_or(0.0) } else { 0.0 };
+            }
+        }
         s.jac_current = get_bool(bytes, "jac_current")?;
         s.jac_stale = get_bool(bytes, "jac_stale")?;
         s.theta = get_f64(bytes, "theta")?;
