@@ -137,11 +137,13 @@ impl Simulation {
 
     /// Set the inputs at the current time and their time derivatives, which
     /// extrapolate them linearly over the next [`Simulation::advance`] (zero:
-    /// hold). A jump of the values is a discontinuity of the right-hand side:
-    /// the integrator starts its next step as a first step but keeps its
-    /// Jacobian, LU factors and step-size proposal (the error test cuts the
-    /// step back as far as the jump needs). Continuous inputs change nothing
-    /// but the cached right-hand side.
+    /// hold). A jump of the values is a discontinuity of the right-hand side
+    /// ([`Radau5::discontinuity`]): the integrator keeps its Jacobian, LU
+    /// factors and step-size memory, and the error test cuts the next step
+    /// back as far as the jump needs. A jump or a change of slopes at a point
+    /// the integrator has passed first brings it back there (see the type's
+    /// documentation). Continuous inputs change nothing but the cached
+    /// right-hand side.
     pub fn set_inputs(&mut self, inputs: Inputs, slopes: Inputs) {
         // Differences at the level of rounding (values recomputed by the importer,
         // slopes as difference quotients of samples) are no change.

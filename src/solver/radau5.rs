@@ -398,14 +398,13 @@ impl Radau5 {
     }
 
     /// The right-hand side jumped at the current point (an input was set to a
-    /// new value), the state did not: drop the cached `f(t, x)`, the
-    /// dense-output prediction and the step-size controller's error history,
-    /// and treat the next step as a first step (refined error estimate, cut
-    /// back by 10 on rejection). The Jacobian is kept but counts as old (a
-    /// Newton failure re-evaluates it first), and so are the step-size
-    /// proposal and the LU factors: the error test cuts the step back if the
-    /// jump needs it. Much cheaper than [`reset`](Self::reset) for the small
-    /// jumps of a sampled input.
+    /// new value), the state did not: drop the cached `f(t, x)` and the
+    /// step-size controller's error history, and propose at most the step
+    /// that was the first accepted after the previous jump. The Jacobian, the
+    /// LU factors and the dense output (a starting guess for Newton) are kept:
+    /// a Newton failure re-evaluates the Jacobian, the error test cuts the
+    /// step back if the jump needs it. Much cheaper than
+    /// [`reset`](Self::reset) for the small jumps of a sampled input.
     pub fn discontinuity(&mut self) {
         self.f_valid = false;
         self.have_pred = false;
