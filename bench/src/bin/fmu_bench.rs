@@ -366,8 +366,8 @@ impl Problem {
                 let s = if slope { s } else { 0.0 };
                 sim.set_inputs(Inputs { current: i, ..Inputs::default() }, Inputs { current: s, ..Inputs::ZERO });
             }
-            // The FMU's doStep ends on (k+1)·h as well.
-            sim.advance((k + 1) as f64 * h).expect("advance");
+            // fmi2DoStep(t, h) ends on t + h (not always (k + 1)·h in floating point).
+            sim.advance(t + h).expect("advance");
             if record && (k + 1) % every == 0 {
                 let r = Instant::now();
                 p_brake.push(sim.outputs().p_brake);
