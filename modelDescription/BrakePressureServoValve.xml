@@ -43,6 +43,10 @@
       <Item name="TSBPSV" value="1" description="two-stage valve with feedback channels at both spool ends (Eq 5)"/>
       <Item name="prototype" value="2" description="prototype valve with feedback spring, no end feedback channels (Eq 17)"/>
     </Type>
+    <Type name="CommunicationPoints" description="How the integrator treats a communication point at which the inputs go on as they were">
+      <Item name="interpolate" value="1" description="step past it at the size the error control chooses and report it from the dense output (order 3)"/>
+      <Item name="land" value="2" description="shorten a step to end exactly on it"/>
+    </Type>
   </Types>
 
   <Variables>
@@ -138,6 +142,7 @@
     <Variable name="prototype.A_h" type="Real" causality="parameter" variability="fixed" unit="m2" start="2.5e-6" min="0" max="1e-3" source="chosen: unbalanced return-pressure area, the positive feedback the paper blames for the steady error" description="area on which the return pressure pushes the prototype spool open"/>
 
     <Variable name="solver.rtol" type="Real" causality="parameter" variability="fixed" unit="1" start="1e-6" min="1e-12" max="1e-2" source="chosen: DefaultExperiment tolerance" description="relative tolerance of the internal integrator"/>
+    <Variable name="solver.communication_points" type="Enumeration" declaredType="CommunicationPoints" causality="parameter" variability="fixed" start="1" source="chosen: interpolate costs the same for any communication step; land gives step-end accuracy at every point" description="communication points with continuous inputs: 1 = step past and interpolate, 2 = land on each (points where inputs change are always landed on)"/>
     <Variable name="solver.max_steps" type="Integer" causality="parameter" variability="fixed" start="500000" min="1" max="100000000" source="chosen: far above the 5 000 steps of the paper's longest experiment" description="largest number of integrator step attempts within one communication step; beyond it the step fails (fmi2Discard)"/>
     <Variable name="return_line.segments" type="Integer" causality="parameter" variability="fixed" start="4" min="1" max="16" source="chosen: convergence study in validation/MODEL.md" description="number of lumped segments of the return line"/>
     <Variable name="brake_line.segments" type="Integer" causality="parameter" variability="fixed" start="4" min="1" max="16" source="chosen: convergence study in validation/MODEL.md" description="number of lumped segments of the brake line"/>

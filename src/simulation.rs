@@ -16,7 +16,7 @@
 //! assert!(p > 8e6 && p < 11e6, "brake pressure {p} Pa");
 //! ```
 
-use crate::interface::{Inputs, Outputs, Parameters};
+use crate::interface::{CommunicationPoints, Inputs, Outputs, Parameters};
 use crate::model::{Frozen, Valve};
 use crate::solver::{Options, Radau5, Statistics};
 
@@ -52,7 +52,8 @@ impl std::error::Error for SimError {}
 /// `t_out`, the integrator first integrates again from the start of that step
 /// to exactly `t_out` with the old inputs, so the trajectory goes on from an
 /// integrated state, never from an interpolated one. Inputs that change at
-/// every communication point (a closed loop) make it land on every one.
+/// every communication point (a closed loop) make it land on every one, and so
+/// does the parameter `solver.communication_points = land`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Simulation {
     valve: Valve,
@@ -202,7 +203,8 @@ impl Simulation {
             return Ok(());
         }
         let frozen = Frozen { valve: &self.valve, inputs: self.inputs, slopes: self.slopes, t0: self.t_inputs };
-        let result = if self.changed {
+        let land = self.changed || self.valve.params.solver.communication_points == CommunicationPoints::Land;
+        let result = if land {
             // Inputs changed at t_out: land on t_end, where they may change again.
             self.solver.advance(&frozen, &mut self.t, &mut self.x, t_end)
         } else {

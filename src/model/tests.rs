@@ -228,6 +228,20 @@ fn communication_points_passed_by_a_step_report_its_dense_output_accurately() {
 }
 
 #[test]
+fn solver_communication_points_land_ends_a_step_on_every_point() {
+    let mut land = with_rtol(1e-6);
+    land.solver.communication_points = crate::interface::CommunicationPoints::Land;
+    let (_, a, sim) = run(land, 3.0, 1e-3, step40);
+    let (_, i, _) = run(with_rtol(1e-6), 3.0, 1e-3, step40);
+    let (_, b, _) = run(with_rtol(1e-10), 3.0, 1e-3, step40);
+    assert!(sim.stats().accepted_steps >= 3000, "{:?}", sim.stats());
+    // Step ends are more accurate than the dense output between them (measured
+    // about 2 Pa against 4 Pa).
+    let (landed, interpolated) = (max_difference(&a, &b), max_difference(&i, &b));
+    assert!(landed < interpolated && landed < 5e-6 * range(&b), "landed {landed} Pa, interpolated {interpolated} Pa");
+}
+
+#[test]
 fn inputs_changed_after_the_integrator_passed_the_point_continue_from_the_integrated_state() {
     // A: 1 ms points to 0.5 s (the integrator runs ahead); B: one call to 0.5 s,
     // which lands there. Then both switch to 20 mA at 0.5 s.
