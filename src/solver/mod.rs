@@ -44,6 +44,12 @@
 //!   the step that would pass it is shortened to land on it (and a step that
 //!   would leave a sliver is split into two equal ones). The next call goes
 //!   on with the same step-size proposal, Jacobian and LU factors.
+//!   [`Radau5::advance_past`] instead steps on at its own size past `t_end`,
+//!   and [`Radau5::interpolate`] gives the solution there from the last
+//!   step's collocation polynomial (for points at which nothing happens).
+//! - **Discontinuities.** [`Radau5::discontinuity`] after the right-hand side
+//!   jumps (an input set to a new value) drops only what the jump invalidates;
+//!   [`Radau5::reset`] is the cold restart.
 //! - **Robustness.** Non-finite right-hand sides, singular iteration matrices
 //!   and Newton failures reject the step and retry with a smaller one; only
 //!   persistent failure is reported, as a [`SolverError`], with `t` and `x`
