@@ -730,12 +730,7 @@ impl Radau5 {
                 for sign in [1.0, -1.0] {
                     self.ws.tmp.copy_from_slice(&self.x_cur);
                     for j in groups.group(g) {
-                        let xj = self.x_cur[j];
-                        let mut typ = xj.abs().max(self.options.atol[j] / self.options.rtol);
-                        if !(typ > 0.0 && typ.is_finite()) {
-                            typ = 1.0;
-                        }
-                        self.ws.tmp[j] = xj + sign * sqrt_eps * typ;
+                        self.ws.tmp[j] = self.x_cur[j] + sign * sqrt_eps * self.typical(j);
                     }
                     if groups.group(g).any(|j| self.ws.tmp[j] == self.x_cur[j] || !self.ws.tmp[j].is_finite()) {
                         continue;
@@ -765,10 +760,7 @@ impl Radau5 {
             self.ws.tmp.copy_from_slice(&self.x_cur);
             for j in 0..n {
                 let xj = self.x_cur[j];
-                let mut typ = xj.abs().max(self.options.atol[j] / self.options.rtol);
-                if !(typ > 0.0 && typ.is_finite()) {
-                    typ = 1.0;
-                }
+                let typ = self.typical(j);
                 let mut ok = false;
                 for sign in [1.0, -1.0] {
                     let xp = xj + sign * sqrt_eps * typ;
@@ -797,6 +789,17 @@ impl Radau5 {
         self.jac_stale = false;
         self.jac_current = true;
         Ok(())
+    }
+
+    /// Magnitude of state `j` for its finite-difference increment (see the
+    /// type docs): `max(|x_j|, atol_j / rtol)`, or 1 if that is 0 or not finite.
+    fn typical(&self, j: usize) -> f64 {
+        let typ = self.x_cur[j].abs().max(self.options.atol[j] / self.options.rtol);
+        if typ > 0.0 && typ.is_finite() {
+            typ
+        } else {
+            1.0
+        }
     }
 
     /// Do the current LU factors belong to (practically) this step size?
