@@ -16,6 +16,9 @@
 //! assert!(p > 8e6 && p < 11e6, "brake pressure {p} Pa");
 //! ```
 
+// `!(a >= b)` is meant: NaN times must fail the checks.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use crate::interface::{CommunicationPoints, Inputs, Outputs, Parameters};
 use crate::model::{Frozen, Valve};
 use crate::solver::{Options, Radau5, Statistics};

@@ -28,6 +28,7 @@ pub fn stop_force(x_max: f64, damping: f64, x: f64, v: f64, smoothing: f64) -> f
 /// `p_b` and `p_h` are the pressures at the valve's ports B and H, which the
 /// feedback channels connect to the two spool ends; `stop_damping` is
 /// [`stop_damping`]`(p.Mv)`.
+#[allow(clippy::too_many_arguments)]
 pub fn acceleration(p: &SpoolParameters, p_load: f64, p_b: f64, p_h: f64, x: f64, v: f64, stop_damping: f64, smoothing: f64) -> f64 {
     let hydraulic = p_load * p.A1 + (p_h - p_b) * p.A2;
     let springs = p.K * (x + p.x_v0) + p.Kf * x;

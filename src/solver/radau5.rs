@@ -526,7 +526,7 @@ impl Radau5 {
     /// Start of the last accepted step (the interval `interpolate` covers is
     /// from here to the current point), if there is one.
     pub fn last_step_start(&self) -> Option<f64> {
-        (self.cont_valid && self.h_old > 0.0).then(|| self.t_cur - self.h_old)
+        (self.cont_valid && self.h_old > 0.0).then_some(self.t_cur - self.h_old)
     }
 
     fn integrate<S: OdeSystem + ?Sized>(

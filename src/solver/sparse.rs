@@ -44,6 +44,9 @@
 //! for v in b { assert!((v - 1.0).abs() < 1e-14); }
 //! ```
 
+// `!(a <= b)` is meant: a NaN growth must fail the test.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use std::collections::HashMap;
 use std::ops::{Mul, Sub};
 

@@ -81,7 +81,7 @@ impl Problem {
         let per_ms = 1e-3 / self.h_comm();
         if per_ms >= 1.0 {
             let per = per_ms.round() as usize;
-            ((k + 1) % per == 0).then_some((k + 1) / per)
+            (k + 1).is_multiple_of(per).then_some((k + 1) / per)
         } else {
             Some(((k + 1) as f64 * self.h_comm() * 1e3).round() as usize)
         }
@@ -261,6 +261,7 @@ impl Explicit<'_> {
             if let Some(ms) = problem.ms_point(k) {
                 let p = self.valve.outputs(&x, &u(t_end)).p_brake;
                 err = err.max((p - self.reference[ms]).abs());
+                #[allow(clippy::neg_cmp_op_on_partial_ord)] // a NaN error aborts too
                 if !(err <= abort) {
                     return ExplicitRun { h, err, rhs, wall: t0.elapsed().as_secs_f64(), ok: false, t_reached: t_end };
                 }
