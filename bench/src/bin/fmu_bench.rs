@@ -541,7 +541,7 @@ fn main() {
     println!("## Throughput and line segments\n");
     // Rounds alternate 1 and 2 threads after a warm-up; the best round of each counts
     // (a round is short, so a slower clock or another process in one round shows up).
-    let (per_thread, rounds) = if quick { (10, 2) } else { (40, 5) };
+    let (per_thread, rounds) = if quick { (10, 2) } else { (40, 9) };
     let mut rate = [0.0f64; 2];
     let round = |threads: usize| {
         let t0 = Instant::now();
