@@ -122,13 +122,9 @@ pub struct Symbolic {
     /// For step `k`, lower entry `a`, upper entry `b`: the slot updated by
     /// `l_a u_b`, row-major over `(a, b)`, all steps concatenated.
     update: Vec<u32>,
-    /// Slot of every structural entry, `(row, col) -> slot`, sorted by `(row, col)`.
-    entries: Vec<(u32, u32, u32)>,
-    /// Row and column of every slot, in slot order.
+    /// Row and column of every slot (the symmetrised, filled structure), in slot order.
     slot_row: Vec<u32>,
     slot_col: Vec<u32>,
-    /// Entries of the symmetrised, filled structure (the number of slots).
-    slots: usize,
     /// Entries added by the elimination beyond the symmetrised pattern.
     fill: usize,
 }
@@ -245,14 +241,12 @@ impl Symbolic {
                 }
             }
         }
-        let mut entries: Vec<(u32, u32, u32)> = slot_of.iter().map(|(&(i, j), &s)| (i as u32, j as u32, s)).collect();
-        entries.sort_unstable();
         let (mut slot_row, mut slot_col) = (vec![0u32; slots], vec![0u32; slots]);
-        for &(i, j, s) in &entries {
-            slot_row[s as usize] = i;
-            slot_col[s as usize] = j;
+        for (&(i, j), &s) in &slot_of {
+            slot_row[s as usize] = i as u32;
+            slot_col[s as usize] = j as u32;
         }
-        Ok(Symbolic { n, order, diag, lower_ptr, lower, upper_ptr, upper, ucol_ptr, ucol, update, entries, slot_row, slot_col, slots, fill })
+        Ok(Symbolic { n, order, diag, lower_ptr, lower, upper_ptr, upper, ucol_ptr, ucol, update, slot_row, slot_col, fill })
     }
 
     /// Dimension.
@@ -262,7 +256,7 @@ impl Symbolic {
 
     /// Length of the value array: entries of `L + U` (structure symmetrised and filled).
     pub fn slots(&self) -> usize {
-        self.slots
+        self.slot_row.len()
     }
 
     /// Entries the elimination adds to the symmetrised pattern.
@@ -270,15 +264,15 @@ impl Symbolic {
         self.fill
     }
 
-    /// Slot of entry `(i, j)`, if it is part of the structure.
+    /// Slot of entry `(i, j)`, if it is part of the structure (a linear search:
+    /// for filling values, not for loops).
     pub fn slot(&self, i: usize, j: usize) -> Option<usize> {
-        let key = (i as u32, j as u32);
-        self.entries.binary_search_by(|e| (e.0, e.1).cmp(&key)).ok().map(|k| self.entries[k].2 as usize)
+        self.entries().find(|&(r, c, _)| (r, c) == (i, j)).map(|(_, _, s)| s)
     }
 
-    /// Every `(row, col, slot)` of the structure, sorted by row and column.
+    /// Every `(row, col, slot)` of the structure, in slot order.
     pub fn entries(&self) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
-        self.entries.iter().map(|&(i, j, s)| (i as usize, j as usize, s as usize))
+        self.slot_row.iter().zip(&self.slot_col).enumerate().map(|(s, (&i, &j))| (i as usize, j as usize, s))
     }
 
     /// Slot of diagonal entry `i`.
@@ -297,7 +291,7 @@ impl Symbolic {
     /// anything if a length is wrong.
     pub fn factor<T: Scalar>(&self, vals: &mut [T], weights: &[f64], work: &mut [f64]) -> Result<(), Singular> {
         let n = self.n;
-        if vals.len() != self.slots || weights.len() != n || work.len() < 2 * n {
+        if vals.len() != self.slots() || weights.len() != n || work.len() < 2 * n {
             return Err(Singular { column: 0 });
         }
         // (|A| w)_i before the factorisation overwrites A.
@@ -366,7 +360,7 @@ impl Symbolic {
     /// Solve `A x = b` in place with the factors from [`Symbolic::factor`].
     /// Does nothing if the lengths do not fit.
     pub fn solve<T: Scalar>(&self, vals: &[T], b: &mut [T]) {
-        if vals.len() != self.slots || b.len() != self.n {
+        if vals.len() != self.slots() || b.len() != self.n {
             return;
         }
         // Forward substitution reads L front to back, back substitution U
@@ -403,7 +397,7 @@ impl Symbolic {
     /// length does not fit.
     pub fn solve_pair<T: Scalar, U: Scalar>(&self, va: &[T], a: &mut [T], vb: &[U], b: &mut [U]) {
         let n = self.n;
-        if va.len() != self.slots || vb.len() != self.slots || a.len() != n || b.len() != n {
+        if va.len() != self.slots() || vb.len() != self.slots() || a.len() != n || b.len() != n {
             return;
         }
         let nl = self.lower.len();
