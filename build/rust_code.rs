@@ -238,6 +238,7 @@ pub(crate) fn rust_code(model: &Model, guid: &str) -> String {
             let _ = writeln!(r, "            vr::{} => Some(&mut self.{}),", v.const_name(), v.name);
         }
         let _ = writeln!(r, "            _ => None,\n        }}\n    }}\n}}\n");
+        signals_impl(&mut r, sname, &names);
     }
 
     // Parameters: one struct per component, in order of first appearance.
@@ -320,7 +321,22 @@ pub(crate) fn rust_code(model: &Model, guid: &str) -> String {
     for v in params.iter().filter(|v| v.ty == Type::Boolean) {
         let _ = writeln!(r, "            vr::{} => self.{} = value,", v.const_name(), field(v));
     }
-    let _ = writeln!(r, "            _ => {{ let _ = value; return Err(format!(\"no Boolean parameter has value reference {{vr}}\")) }}\n        }}\n        #[allow(unreachable_code)]\n        Ok(())\n    }}\n}}\n");
+    let _ = writeln!(r, "            _ => {{ let _ = value; return Err(format!(\"no Boolean parameter has value reference {{vr}}\")) }}\n        }}\n        #[allow(unreachable_code)]\n        Ok(())\n    }}");
+    let _ = writeln!(
+        r,
+        "    /// `Err` naming the first parameter that is not finite or lies outside its declared\n    \
+         /// bounds: the one check of the parameters' bounds (the model calls it when it is built).\n    \
+         pub fn check_bounds(&self) -> Result<(), String> {{\n        \
+         for v in VARIABLES.iter().filter(|v| v.causality == Causality::Parameter) {{\n            \
+         let value = match v.base {{\n                \
+         BaseType::Real => self.real(v.vr),\n                \
+         BaseType::Integer => self.integer(v.vr).map(f64::from),\n                \
+         BaseType::Boolean => None,\n            }};\n            \
+         if let Some(x) = value {{\n                \
+         if !x.is_finite() {{\n                    \
+         return Err(format!(\"{{}} = {{x}} is not finite\", v.name));\n                }}\n                \
+         v.check_bounds(x)?;\n            }}\n        }}\n        Ok(())\n    }}\n}}\n"
+    );
 
     // Value references.
     let _ = writeln!(r, "/// Value references, one constant per variable, unique over all types (Enumerations\n/// are accessed with the Integer functions).\npub mod vr {{");
@@ -384,4 +400,26 @@ pub(crate) fn rust_code(model: &Model, guid: &str) -> String {
     }
     let _ = writeln!(r, "        _ => return None,\n    }};\n    Some(&VARIABLES[index])\n}}");
     r
+}
+
+/// `impl Signals` for the generated `Inputs` or `Outputs` (fields by position).
+fn signals_impl(r: &mut String, sname: &str, names: &[&str]) {
+    let _ = writeln!(
+        r,
+        "impl crate::simulation::Signals for {sname} {{\n    const LEN: usize = {sname}::LEN;\n    const ZERO: Self = {sname}::ZERO;\n    fn at(&self, i: usize) -> f64 {{\n        match i {{"
+    );
+    for (i, n) in names.iter().enumerate() {
+        let _ = writeln!(r, "            {i} => self.{n},");
+    }
+    let _ = writeln!(
+        r,
+        "            _ => panic!(\"{sname} has {{}} signals, not {{}}\", {sname}::LEN, i + 1),\n        }}\n    }}\n    fn at_mut(&mut self, i: usize) -> &mut f64 {{\n        match i {{"
+    );
+    for (i, n) in names.iter().enumerate() {
+        let _ = writeln!(r, "            {i} => &mut self.{n},");
+    }
+    let _ = writeln!(
+        r,
+        "            _ => panic!(\"{sname} has {{}} signals, not {{}}\", {sname}::LEN, i + 1),\n        }}\n    }}\n}}\n"
+    );
 }

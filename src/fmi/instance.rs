@@ -6,9 +6,9 @@
 use fmi_sys::fmi2 as sys;
 
 use super::logger::{number, quantity, Category, Logger};
-use super::model::FmuModel;
+use super::model::{Failure, FmuModel};
 use super::serialize::{self, Put, Reader};
-use super::state_machine::{may_set, Call, State};
+use super::state_machine::{may_set, Call, Interface, State};
 use super::variable::{BaseType, Causality, Variability, VariableInfo};
 
 const OK: sys::fmi2Status = sys::fmi2Status_fmi2OK;
@@ -26,6 +26,8 @@ pub struct Instance<M: FmuModel> {
     pub(crate) tag: u64,
     /// The importer's logger.
     pub logger: Logger,
+    /// Co-simulation or Model Exchange (fmi2Instantiate's `fmuType`).
+    interface: Interface,
     state: State,
     model: M,
     /// The call being run has sent its logCalls message (see [`Instance::trace`]).
@@ -47,8 +49,13 @@ fn lookup<M: FmuModel>(base: BaseType, vr: u32) -> Result<&'static VariableInfo,
 
 impl<M: FmuModel> Instance<M> {
     /// A new instance in state Instantiated.
-    pub fn new(logger: Logger) -> Self {
-        Instance { tag: INSTANCE_TAG, logger, state: State::Instantiated, model: M::new(), traced: false }
+    pub fn new(logger: Logger, interface: Interface) -> Self {
+        Instance { tag: INSTANCE_TAG, logger, interface, state: State::Instantiated, model: M::new(), traced: false }
+    }
+
+    /// The interface it was instantiated for.
+    pub fn interface(&self) -> Interface {
+        self.interface
     }
 
     /// The state.
@@ -68,7 +75,7 @@ impl<M: FmuModel> Instance<M> {
     /// gave [`trace`](Self::trace), or else the status returned.
     pub fn run(&mut self, call: Call, f: impl FnOnce(&mut Self) -> Result<sys::fmi2Status, String>) -> sys::fmi2Status {
         self.traced = false;
-        let result = call.check(self.state).and_then(|()| f(self));
+        let result = call.check(self.state, self.interface).and_then(|()| f(self));
         let warnings = self.model.take_warnings();
         match result {
             Ok(status) => {
@@ -162,28 +169,18 @@ impl<M: FmuModel> Instance<M> {
         Ok(OK)
     }
 
-    /// fmi2ExitInitializationMode: checks every parameter against its bounds, then lets
-    /// the model compute its initial state.
+    /// fmi2ExitInitializationMode: the model checks its parameters and computes its
+    /// initial state; then Event Mode (Model Exchange) or StepComplete (co-simulation).
     pub fn exit_initialization_mode(&mut self) -> Result<sys::fmi2Status, String> {
-        for v in M::variables().iter().filter(|v| v.causality == Causality::Parameter) {
-            let value = match v.base {
-                BaseType::Real => {
-                    let mut x = [0.0];
-                    self.model.get_real(&[v.vr], &mut x)?;
-                    x[0]
-                }
-                BaseType::Integer => {
-                    let mut x = [0];
-                    self.model.get_integer(&[v.vr], &mut x)?;
-                    x[0] as f64
-                }
-                BaseType::Boolean => continue,
-            };
-            v.check_bounds(value)?;
-        }
-        self.model.initialize()?;
-        self.state = State::StepComplete;
-        self.event(|| format!("fmi2ExitInitializationMode: initialized at time {} s", number(self.model.time())));
+        self.model.initialize(self.interface)?;
+        self.state = self.interface.initialized();
+        self.event(|| {
+            format!(
+                "fmi2ExitInitializationMode: initialized for {} at time {} s",
+                self.interface.name(),
+                number(self.model.time())
+            )
+        });
         Ok(OK)
     }
 
@@ -215,8 +212,14 @@ impl<M: FmuModel> Instance<M> {
                 return Err(match v.causality {
                     Causality::Output => format!("{} is an output and cannot be set", v.name),
                     Causality::Local => format!("{} is a local variable and cannot be set", v.name),
-                    Causality::Parameter if self.state == State::StepComplete => format!(
-                        "{} is a fixed parameter and cannot be changed after initialization (only tunable parameters can); nothing was set",
+                    Causality::Parameter if self.state.is_in(State::StepComplete.bit() | State::EventMode.bit()) => {
+                        format!(
+                            "{} is a fixed parameter and cannot be changed after initialization (only tunable parameters can); nothing was set",
+                            v.name
+                        )
+                    }
+                    Causality::Parameter if self.state == State::ContinuousTimeMode => format!(
+                        "{} is a parameter: tunable ones change in Event Mode only (fmi2EnterEventMode first); nothing was set",
                         v.name
                     ),
                     _ => format!("{} cannot be set in state {}", v.name, self.state),
@@ -227,9 +230,9 @@ impl<M: FmuModel> Instance<M> {
                     return Err(format!("{} = {x} is not finite; nothing was set", v.name));
                 }
                 // Parameters may pass through out-of-range values while several are set
-                // before initialization ends, where they are checked; tunable ones set
-                // between steps take effect at once.
-                if v.causality == Causality::Input || self.state == State::StepComplete {
+                // before initialization ends; the model checks them when it is built from
+                // them (at fmi2ExitInitializationMode, or at once for tunable ones).
+                if v.causality == Causality::Input {
                     v.check_bounds(x).map_err(|e| format!("{e}; nothing was set"))?;
                 }
             }
@@ -257,7 +260,8 @@ impl<M: FmuModel> Instance<M> {
 
     /// Under logEvents: the tunable parameters a call changed between steps.
     fn tuned(&self, base: BaseType, vrs: &[u32], values: &[f64]) {
-        if self.state != State::StepComplete || !self.logger.is_enabled(Category::Events) {
+        let running = State::StepComplete.bit() | State::EventMode.bit();
+        if !self.state.is_in(running) || !self.logger.is_enabled(Category::Events) {
             return;
         }
         let (tuned_vrs, tuned): (Vec<u32>, Vec<f64>) = vrs
@@ -341,7 +345,9 @@ impl<M: FmuModel> Instance<M> {
                 self.trace(|| format!("fmi2DoStep: from {} s to {} s", number(t), number(t_end)));
                 Ok(OK)
             }
-            Err(message) => {
+            Err(Failure::Refused(message)) => Err(message),
+            Err(stopped @ Failure::Stopped { .. }) => {
+                let message = stopped.to_string();
                 self.state = State::StepFailed;
                 let reached = self.model.time();
                 self.logger.log(
@@ -477,8 +483,15 @@ impl<M: FmuModel> Instance<M> {
         Snapshot { tag: SNAPSHOT_TAG, state: self.state, model: self.model.clone() }
     }
 
-    /// fmi2SetFMUstate.
+    /// fmi2SetFMUstate: a state of an instance of the same interface.
     pub fn restore(&mut self, snapshot: &Snapshot<M>) -> Result<sys::fmi2Status, String> {
+        if let Some(other) = snapshot.interface().filter(|&i| i != self.interface) {
+            return Err(format!(
+                "the FMU state was taken from a {} instance, and this one is for {}",
+                other.name(),
+                self.interface.name()
+            ));
+        }
         self.state = snapshot.state;
         self.model = snapshot.model.clone();
         self.event(|| {
@@ -489,6 +502,15 @@ impl<M: FmuModel> Instance<M> {
 }
 
 impl<M: FmuModel> Snapshot<M> {
+    /// The interface of the instance it was taken from, as far as its state tells.
+    fn interface(&self) -> Option<Interface> {
+        match self.state {
+            State::EventMode | State::ContinuousTimeMode => Some(Interface::ModelExchange),
+            State::StepComplete | State::StepFailed => Some(Interface::CoSimulation),
+            _ => self.model.interface(),
+        }
+    }
+
     /// fmi2SerializeFMUstate: the framed bytes.
     pub fn serialize(&self) -> Vec<u8> {
         let mut payload = Vec::new();
@@ -515,16 +537,17 @@ impl<M: FmuModel> Snapshot<M> {
         }
         let model = M::decode(r.bytes()?)?;
         r.finish()?;
-        let consistent = match state {
-            State::Instantiated | State::InitializationMode => !model.is_initialized(),
-            State::StepComplete | State::StepFailed | State::Terminated => model.is_initialized(),
-            _ => true,
+        let consistent = match (state, model.interface()) {
+            (State::Instantiated | State::InitializationMode, None) => true,
+            (State::StepComplete | State::StepFailed, Some(Interface::CoSimulation)) => true,
+            (State::EventMode | State::ContinuousTimeMode, Some(Interface::ModelExchange)) => true,
+            (State::Terminated, Some(_)) | (State::Error, _) => true,
+            _ => false,
         };
         if !consistent {
-            let not = if model.is_initialized() { "" } else { "not " };
-            return Err(format!(
-                "serialized state is inconsistent: instance state {state} with a model that is {not}initialized"
-            ));
+            let model_phase =
+                model.interface().map_or("not initialized".to_string(), |i| format!("initialized for {}", i.name()));
+            return Err(format!("serialized state is inconsistent: instance state {state} with a model {model_phase}"));
         }
         Ok(Snapshot { tag: SNAPSHOT_TAG, state, model })
     }
@@ -563,5 +586,6 @@ fn describe<M: FmuModel>(base: BaseType, vrs: &[u32], values: &[f64]) -> String 
     parts.join(", ")
 }
 
+pub(crate) mod exchange;
 #[cfg(test)]
 mod tests;

@@ -2,9 +2,55 @@
 //! value references, finiteness, bounds) before it reaches these methods, so an
 //! implementation only maps value references to its data and runs its equations.
 
+use super::state_machine::Interface;
 use super::variable::{BaseType, VariableInfo};
+use crate::simulation::SimError;
 
-/// A model exported as an FMI 2.0 co-simulation FMU.
+/// Why a model call failed, and so what the importer is told.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Failure {
+    /// The call is refused and the model is as before: fmi2Error.
+    Refused(String),
+    /// The integration stopped before the end of the step, at the time the model now
+    /// reports (the solver's error inside), with what the importer can do about it:
+    /// fmi2Discard from fmi2DoStep.
+    Stopped {
+        /// Why, and where the model now is.
+        error: SimError,
+        /// What to do about it, if the model knows.
+        advice: Option<String>,
+    },
+}
+
+impl std::fmt::Display for Failure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Failure::Refused(m) => f.write_str(m),
+            Failure::Stopped { error, advice: None } => write!(f, "{error}"),
+            Failure::Stopped { error, advice: Some(advice) } => write!(f, "{error}: {advice}"),
+        }
+    }
+}
+
+impl From<String> for Failure {
+    fn from(message: String) -> Failure {
+        Failure::Refused(message)
+    }
+}
+
+impl From<&str> for Failure {
+    fn from(message: &str) -> Failure {
+        Failure::Refused(message.to_string())
+    }
+}
+
+impl From<Failure> for String {
+    fn from(f: Failure) -> String {
+        f.to_string()
+    }
+}
+
+/// A model exported as an FMI 2.0 FMU, for co-simulation and Model Exchange.
 ///
 /// The value is the whole simulation: cloning it is fmi2GetFMUstate, and a clone must
 /// continue exactly like the original.
@@ -19,6 +65,9 @@ pub trait FmuModel: Clone + Send + 'static {
     /// The variable with this base type and value reference.
     fn variable(base: BaseType, vr: u32) -> Option<&'static VariableInfo>;
 
+    /// Number of continuous states (Model Exchange; the model description's `Derivatives`).
+    const STATES: usize;
+
     /// A new model at start values (fmi2Instantiate, fmi2Reset).
     fn new() -> Self;
     /// The start time of fmi2SetupExperiment (before initialization).
@@ -32,10 +81,10 @@ pub trait FmuModel: Clone + Send + 'static {
     }
     /// fmi2ExitInitializationMode: parameters are final and within bounds; compute the
     /// initial state. On `Err` the model must be as before the call.
-    fn initialize(&mut self) -> Result<(), String>;
-    /// Whether [`initialize`](Self::initialize) has run (since `new`): checked against the
-    /// instance state recorded in a serialized FMU state.
-    fn is_initialized(&self) -> bool;
+    fn initialize(&mut self, interface: Interface) -> Result<(), String>;
+    /// The interface [`initialize`](Self::initialize) was called for; `None` before (since
+    /// `new`): checked against the instance state recorded in a serialized FMU state.
+    fn interface(&self) -> Option<Interface>;
     /// Current time (the start time before initialization).
     fn time(&self) -> f64;
     /// fmi2DoStep's end as the model sees it, before anything changes: `Err` refuses the
@@ -43,8 +92,22 @@ pub trait FmuModel: Clone + Send + 'static {
     fn check_step(&self, _t_end: f64) -> Result<(), String> {
         Ok(())
     }
-    /// Integrates to exactly `t_end`. On `Err` the model stays at the last time it reached.
-    fn do_step(&mut self, t_end: f64) -> Result<(), String>;
+    /// Integrates to exactly `t_end` (co-simulation). On [`Failure::Stopped`] the model
+    /// stays at the last time it reached; on [`Failure::Refused`] nothing changed.
+    fn do_step(&mut self, t_end: f64) -> Result<(), Failure>;
+
+    /// fmi2SetTime (Model Exchange): the time of the state the importer sets next.
+    fn set_time(&mut self, t: f64) -> Result<(), String>;
+    /// fmi2GetContinuousStates: `x.len() == STATES`.
+    fn continuous_states(&mut self, x: &mut [f64]) -> Result<(), String>;
+    /// fmi2SetContinuousStates: `x.len() == STATES`, all finite.
+    fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String>;
+    /// fmi2GetDerivatives at the time, state and inputs set: `dx.len() == STATES`.
+    fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), String>;
+    /// fmi2GetNominalsOfContinuousStates: `nominal.len() == STATES`.
+    fn nominals(&self, nominal: &mut [f64]);
+    /// fmi2CompletedIntegratorStep: the importer accepted its step at the state set last.
+    fn completed_integrator_step(&mut self) {}
 
     /// Real values. In initialization mode outputs and states are those of the initial
     /// state.

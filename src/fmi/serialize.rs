@@ -17,7 +17,7 @@
 /// First bytes of every serialized state.
 pub const MAGIC: [u8; 8] = *b"FMI2STAT";
 /// Version of this layout; bump on any change of the framing or of a payload encoding.
-pub const FORMAT_VERSION: u32 = 3;
+pub const FORMAT_VERSION: u32 = 4;
 
 /// FNV-1a, 64 bit.
 pub fn fnv1a64(bytes: &[u8]) -> u64 {

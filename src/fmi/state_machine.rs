@@ -1,6 +1,8 @@
-//! The co-simulation state machine of the FMI 2.0 standard (section 4.2.4): each state
-//! is a flag, each function carries the mask of the states it may be called in, and every
-//! call is checked against it before anything else.
+//! The state machines of the FMI 2.0 standard, Model Exchange (section 3.2.3) and
+//! co-simulation (section 4.2.4): each state is a flag, each function carries the mask of
+//! the states it may be called in (the union over both interfaces: an instance is only ever
+//! in the states of its own), functions of one interface are refused by instances of the
+//! other, and every call is checked before anything else.
 
 use super::variable::{Causality, Variability, VariableInfo};
 
@@ -27,11 +29,42 @@ pub enum State {
     Error = 1 << 7,
     /// A call returned fmi2Fatal.
     Fatal = 1 << 8,
+    /// Model Exchange: after fmi2ExitInitializationMode or fmi2EnterEventMode.
+    EventMode = 1 << 9,
+    /// Model Exchange: after fmi2EnterContinuousTimeMode; the importer integrates.
+    ContinuousTimeMode = 1 << 10,
+}
+
+/// The interface an instance was instantiated for (fmi2Instantiate's `fmuType`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Interface {
+    /// The importer integrates (fmi2ModelExchange).
+    ModelExchange,
+    /// The FMU integrates between communication points (fmi2CoSimulation).
+    CoSimulation,
+}
+
+impl Interface {
+    /// "Model Exchange", "co-simulation".
+    pub fn name(self) -> &'static str {
+        match self {
+            Interface::ModelExchange => "Model Exchange",
+            Interface::CoSimulation => "co-simulation",
+        }
+    }
+
+    /// The state fmi2ExitInitializationMode leads to.
+    pub fn initialized(self) -> State {
+        match self {
+            Interface::ModelExchange => State::EventMode,
+            Interface::CoSimulation => State::StepComplete,
+        }
+    }
 }
 
 impl State {
     /// All states, for decoding.
-    pub const ALL: [State; 9] = [
+    pub const ALL: [State; 11] = [
         State::Instantiated,
         State::InitializationMode,
         State::StepComplete,
@@ -41,6 +74,8 @@ impl State {
         State::Terminated,
         State::Error,
         State::Fatal,
+        State::EventMode,
+        State::ContinuousTimeMode,
     ];
 
     /// Its flag.
@@ -75,6 +110,8 @@ const FAILED: u16 = S::StepFailed.bit();
 const CANCELED: u16 = S::StepCanceled.bit();
 const TERM: u16 = S::Terminated.bit();
 const ERR: u16 = S::Error.bit();
+const EVENT: u16 = S::EventMode.bit();
+const CONT: u16 = S::ContinuousTimeMode.bit();
 
 /// Every fmi2 function an instance is called through, with its legal states.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -111,6 +148,16 @@ pub enum Call {
     GetIntegerStatus,
     GetBooleanStatus,
     GetStringStatus,
+    EnterEventMode,
+    NewDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
+    SetTime,
+    SetContinuousStates,
+    GetDerivatives,
+    GetEventIndicators,
+    GetContinuousStates,
+    GetNominalsOfContinuousStates,
 }
 
 impl Call {
@@ -148,24 +195,61 @@ impl Call {
             Call::GetIntegerStatus => "fmi2GetIntegerStatus",
             Call::GetBooleanStatus => "fmi2GetBooleanStatus",
             Call::GetStringStatus => "fmi2GetStringStatus",
+            Call::EnterEventMode => "fmi2EnterEventMode",
+            Call::NewDiscreteStates => "fmi2NewDiscreteStates",
+            Call::EnterContinuousTimeMode => "fmi2EnterContinuousTimeMode",
+            Call::CompletedIntegratorStep => "fmi2CompletedIntegratorStep",
+            Call::SetTime => "fmi2SetTime",
+            Call::SetContinuousStates => "fmi2SetContinuousStates",
+            Call::GetDerivatives => "fmi2GetDerivatives",
+            Call::GetEventIndicators => "fmi2GetEventIndicators",
+            Call::GetContinuousStates => "fmi2GetContinuousStates",
+            Call::GetNominalsOfContinuousStates => "fmi2GetNominalsOfContinuousStates",
         }
     }
 
-    /// The states the function may be called in (the standard's table for co-simulation;
-    /// "for debugging only" entries in Error included). Setting a variable is further
-    /// restricted by [`may_set`].
+    /// The interface the function belongs to; `None` for the common functions.
+    pub fn interface(self) -> Option<Interface> {
+        match self {
+            Call::EnterEventMode
+            | Call::NewDiscreteStates
+            | Call::EnterContinuousTimeMode
+            | Call::CompletedIntegratorStep
+            | Call::SetTime
+            | Call::SetContinuousStates
+            | Call::GetDerivatives
+            | Call::GetEventIndicators
+            | Call::GetContinuousStates
+            | Call::GetNominalsOfContinuousStates => Some(Interface::ModelExchange),
+            Call::SetRealInputDerivatives
+            | Call::GetRealOutputDerivatives
+            | Call::DoStep
+            | Call::CancelStep
+            | Call::GetStatus
+            | Call::GetRealStatus
+            | Call::GetIntegerStatus
+            | Call::GetBooleanStatus
+            | Call::GetStringStatus => Some(Interface::CoSimulation),
+            _ => None,
+        }
+    }
+
+    /// The states the function may be called in (the standard's tables for both
+    /// interfaces, as the Reference-FMUs read them; "for debugging only" entries in Error
+    /// included). Setting a variable is further restricted by [`may_set`].
     pub fn legal_states(self) -> u16 {
-        const ALL: u16 = INST | INIT | DONE | BUSY | FAILED | CANCELED | TERM | ERR;
-        const AFTER_INIT: u16 = DONE | FAILED | CANCELED | TERM | ERR;
+        const ALL: u16 = INST | INIT | EVENT | CONT | DONE | BUSY | FAILED | CANCELED | TERM | ERR;
+        const AFTER_INIT: u16 = EVENT | CONT | DONE | FAILED | CANCELED | TERM | ERR;
         match self {
             Call::SetDebugLogging => ALL,
             Call::FreeInstance => (ALL & !BUSY) | S::Fatal.bit(),
             Call::SetupExperiment | Call::EnterInitializationMode => INST,
             Call::ExitInitializationMode => INIT,
-            Call::Terminate => DONE | FAILED | CANCELED,
+            Call::Terminate => EVENT | CONT | DONE | FAILED | CANCELED,
             Call::Reset => ALL & !BUSY,
             Call::GetReal | Call::GetInteger | Call::GetBoolean | Call::GetString => INIT | AFTER_INIT,
-            Call::SetReal | Call::SetInteger | Call::SetBoolean | Call::SetString => INST | INIT | DONE,
+            Call::SetReal => INST | INIT | EVENT | CONT | DONE,
+            Call::SetInteger | Call::SetBoolean | Call::SetString => INST | INIT | EVENT | DONE,
             Call::GetFMUstate
             | Call::SetFMUstate
             | Call::FreeFMUstate
@@ -174,7 +258,7 @@ impl Call {
             | Call::DeSerializeFMUstate => ALL & !BUSY,
             Call::GetDirectionalDerivative => INIT | AFTER_INIT,
             Call::SetRealInputDerivatives => INST | INIT | DONE,
-            Call::GetRealOutputDerivatives => AFTER_INIT,
+            Call::GetRealOutputDerivatives => DONE | FAILED | CANCELED | TERM | ERR,
             Call::DoStep => DONE,
             Call::CancelStep => BUSY,
             Call::GetStatus
@@ -182,12 +266,25 @@ impl Call {
             | Call::GetIntegerStatus
             | Call::GetBooleanStatus
             | Call::GetStringStatus => DONE | BUSY | FAILED | CANCELED | TERM,
+            Call::EnterEventMode | Call::SetTime => EVENT | CONT,
+            Call::NewDiscreteStates | Call::EnterContinuousTimeMode => EVENT,
+            Call::CompletedIntegratorStep | Call::SetContinuousStates => CONT,
+            Call::GetEventIndicators | Call::GetContinuousStates => INIT | EVENT | CONT | TERM | ERR,
+            Call::GetDerivatives => EVENT | CONT | TERM | ERR,
+            Call::GetNominalsOfContinuousStates => INST | EVENT | CONT | TERM | ERR,
         }
     }
 
-    /// `Err("illegal call in state Instantiated")` unless `state` is legal (the caller
-    /// prefixes the function's name).
-    pub fn check(self, state: State) -> Result<(), String> {
+    /// `Err("illegal call in state Instantiated")` unless `state` is legal and the function
+    /// belongs to the instance's interface (the caller prefixes the function's name).
+    pub fn check(self, state: State, interface: Interface) -> Result<(), String> {
+        if let Some(own) = self.interface().filter(|&own| own != interface) {
+            return Err(format!(
+                "a {} function, and this instance is for {} (fmuType at fmi2Instantiate)",
+                own.name(),
+                interface.name()
+            ));
+        }
         if state.is_in(self.legal_states()) {
             Ok(())
         } else {
@@ -196,14 +293,14 @@ impl Call {
     }
 }
 
-/// Whether `fmi2Set*` may change this variable in `state` (notes 1, 3 and 6 of the
-/// standard's table): parameters before initialization is over, tunable parameters and
-/// inputs also between steps, outputs and locals never.
+/// Whether `fmi2Set*` may change this variable in `state` (the notes of both standard's
+/// tables): parameters before initialization is over, tunable parameters also between
+/// steps and in Event Mode, inputs also in Continuous-Time Mode, outputs and locals never.
 pub fn may_set(state: State, variable: &VariableInfo) -> bool {
     match variable.causality {
-        Causality::Parameter if variable.variability == Variability::Tunable => state.is_in(INST | INIT | DONE),
+        Causality::Parameter if variable.variability == Variability::Tunable => state.is_in(INST | INIT | DONE | EVENT),
         Causality::Parameter => state.is_in(INST | INIT),
-        Causality::Input => state.is_in(INST | INIT | DONE),
+        Causality::Input => state.is_in(INST | INIT | DONE | EVENT | CONT),
         Causality::Output | Causality::Local => false,
     }
 }
@@ -214,10 +311,22 @@ mod tests {
 
     #[test]
     fn do_step_only_after_initialization() {
-        assert!(Call::DoStep.check(State::StepComplete).is_ok());
-        let e = Call::DoStep.check(State::Instantiated).unwrap_err();
+        let cs = Interface::CoSimulation;
+        assert!(Call::DoStep.check(State::StepComplete, cs).is_ok());
+        let e = Call::DoStep.check(State::Instantiated, cs).unwrap_err();
         assert_eq!(e, "illegal call in state Instantiated");
-        assert!(Call::CancelStep.check(State::StepComplete).is_err());
+        assert!(Call::CancelStep.check(State::StepComplete, cs).is_err());
+    }
+
+    #[test]
+    fn each_interface_refuses_the_others_functions() {
+        let me = Interface::ModelExchange;
+        assert!(Call::GetDerivatives.check(State::ContinuousTimeMode, me).is_ok());
+        assert!(Call::SetContinuousStates.check(State::EventMode, me).is_err());
+        let e = Call::DoStep.check(State::EventMode, me).unwrap_err();
+        assert!(e.contains("co-simulation function"), "{e}");
+        let e = Call::GetContinuousStates.check(State::Terminated, Interface::CoSimulation).unwrap_err();
+        assert!(e.contains("Model Exchange function"), "{e}");
     }
 
     #[test]

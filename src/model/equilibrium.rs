@@ -170,7 +170,7 @@ impl Valve {
         let mut x = guess;
         let mut last = newton.clone();
         let mut settling = String::new();
-        let frozen = super::Frozen { valve: self, inputs: *u, slopes: Inputs::ZERO, t0: 0.0 };
+        let ramp = crate::simulation::InputRamp { model: self, inputs: *u, slopes: Inputs::ZERO, t0: 0.0 };
         let (mut t, mut h) = (0.0, 0.0);
         for t_end in SETTLE_TIMES {
             // One integrator per settling time, with what is left of the step budget,
@@ -183,7 +183,7 @@ impl Valve {
                     break;
                 }
             };
-            let result = solver.advance(&frozen, &mut t, &mut x, t_end);
+            let result = solver.advance(&ramp, &mut t, &mut x, t_end);
             let stats = solver.statistics();
             work.settle_steps += stats.accepted_steps + stats.rejected_steps;
             work.settled_for = t;

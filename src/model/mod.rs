@@ -35,23 +35,12 @@ mod tests;
 pub use equilibrium::{EquilibriumBudget, EquilibriumWork, EQUILIBRIUM_BUDGET};
 pub use layout::Layout;
 
-use crate::fmi::variable::Causality;
-use crate::interface::{Inputs, Outputs, Parameters, ValveType, VARIABLES};
-use crate::solver::OdeSystem;
+pub use crate::simulation::ModelError;
+
+use crate::interface::{CommunicationPoints, Inputs, Outputs, Parameters, ValveType, STATES};
+use crate::simulation::{Model, SolverSettings};
 use line::Line;
 use oil::Oil;
-
-/// Error of a parameter set that is inside its bounds but not physically consistent.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ModelError(pub String);
-
-impl std::fmt::Display for ModelError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for ModelError {}
 
 /// The assembled valve-actuator-return-line system: parameters and what is derived from them.
 #[derive(Clone, Debug, PartialEq)]
@@ -123,21 +112,7 @@ impl Valve {
         let p = &params;
         let err = |m: String| Err(ModelError(m));
         // Every parameter within the bounds of the model description, before anything is derived.
-        for v in VARIABLES.iter().filter(|v| v.causality == Causality::Parameter) {
-            let value = p.real(v.vr).or_else(|| p.integer(v.vr).map(f64::from));
-            if let Some(x) = value {
-                let below = v.min.is_some_and(|m| !(x >= m));
-                let above = v.max.is_some_and(|m| !(x <= m));
-                if !x.is_finite() || below || above {
-                    return err(format!(
-                        "{} = {x} is outside [{}, {}]",
-                        v.name,
-                        v.min.unwrap_or(f64::NEG_INFINITY),
-                        v.max.unwrap_or(f64::INFINITY)
-                    ));
-                }
-            }
-        }
+        p.check_bounds().map_err(ModelError)?;
         if p.torque_motor.Ka - p.torque_motor.Km <= 0.0 {
             return err(format!(
                 "torque_motor: Ka = {} N.m/rad must exceed the magnetic spring Km = {} N.m/rad, or the armature is unstable",
@@ -197,31 +172,14 @@ impl Valve {
         self.layout.dim
     }
 
-    /// Nominal magnitude of each state, for absolute tolerances (`atol = rtol·nominal`).
+    /// Nominal magnitude of each state, for absolute tolerances (`atol = rtol·nominal`):
+    /// the `nominal` the model description declares for it.
     pub fn nominal(&self) -> Vec<f64> {
-        let l = &self.layout;
-        let mut n = vec![0.0; l.dim];
-        n[Layout::THETA] = 1e-3;
-        n[Layout::OMEGA] = 1.0;
-        n[Layout::P_PILOT] = 1e6;
-        n[Layout::X_SPOOL] = 1e-5;
-        n[Layout::V_SPOOL] = 1e-2;
-        n[Layout::Y_PISTON] = 1e-3;
-        n[Layout::V_PISTON] = 1e-2;
-        n[Layout::X_RELIEF] = 1e-5;
-        n[Layout::V_RELIEF] = 1e-2;
-        n[Layout::P_CONTROL] = 1e5;
-        for k in 0..=l.nb {
-            n[l.brake_p + k] = 1e6;
-        }
-        for k in 0..l.nb {
-            n[l.brake_q + k] = 1e-5;
-        }
-        for k in 0..=l.nr {
-            n[l.return_p + k] = 1e5;
-        }
-        for k in 0..l.nr {
-            n[l.return_q + k] = 1e-6;
+        let mut n = vec![0.0; self.layout.dim];
+        for s in STATES {
+            if let Some(i) = self.layout.index(s.group, s.element) {
+                n[i] = s.nominal;
+            }
         }
         n
     }
@@ -423,35 +381,70 @@ impl Valve {
     }
 }
 
-/// The valve at fixed inputs, as an ODE system for the integrator.
-pub struct Frozen<'a> {
-    /// The system.
-    pub valve: &'a Valve,
-    /// Inputs at `t0`.
-    pub inputs: Inputs,
-    /// Time derivatives of the inputs (linear extrapolation from `t0`).
-    pub slopes: Inputs,
-    /// Time the inputs refer to.
-    pub t0: f64,
-}
+impl Model for Valve {
+    type Params = Parameters;
+    type Inputs = Inputs;
+    type Outputs = Outputs;
 
-impl Frozen<'_> {
-    /// Inputs at time `t`.
-    pub fn inputs_at(&self, t: f64) -> Inputs {
-        let dt = t - self.t0;
-        Inputs {
-            current: self.inputs.current + self.slopes.current * dt,
-            p_supply: self.inputs.p_supply + self.slopes.p_supply * dt,
-            F_load: self.inputs.F_load + self.slopes.F_load * dt,
+    fn new(params: Parameters) -> Result<Valve, ModelError> {
+        Valve::new(params)
+    }
+    fn params(&self) -> &Parameters {
+        &self.params
+    }
+    /// The valve type and the segment counts set the state vector's layout and the
+    /// equations' structure: they cannot change during a simulation. The regularisation
+    /// scale carries over.
+    fn retune(&self, params: Parameters) -> Result<Valve, ModelError> {
+        let old = &self.params;
+        if params.valve != old.valve
+            || params.brake_line.segments != old.brake_line.segments
+            || params.return_line.segments != old.return_line.segments
+        {
+            return Err(ModelError("the valve type and the segment counts cannot change during a simulation".into()));
+        }
+        let mut valve = Valve::new(params)?;
+        valve.smoothing = self.smoothing;
+        Ok(valve)
+    }
+    fn dim(&self) -> usize {
+        self.layout.dim
+    }
+    fn derivatives(&self, x: &[f64], u: &Inputs, dx: &mut [f64]) {
+        Valve::derivatives(self, x, u, dx)
+    }
+    fn outputs(&self, x: &[f64], u: &Inputs) -> Outputs {
+        Valve::outputs(self, x, u)
+    }
+    fn nominal(&self) -> Vec<f64> {
+        Valve::nominal(self)
+    }
+    fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
+        Valve::jacobian_pattern(self)
+    }
+    fn equilibrium(&self, u: &Inputs) -> Result<Vec<f64>, ModelError> {
+        Valve::equilibrium(self, u)
+    }
+    fn solver_settings(&self) -> SolverSettings {
+        let s = &self.params.solver;
+        SolverSettings {
+            rtol: s.rtol,
+            max_steps: s.max_steps.max(1) as u64,
+            land_on_communication_points: s.communication_points == CommunicationPoints::Land,
         }
     }
-}
-
-impl OdeSystem for Frozen<'_> {
-    fn dim(&self) -> usize {
-        self.valve.dim()
+    /// Beyond the rated current the torque motor saturates (the model departs from the
+    /// linear Eq 1 there).
+    fn input_warning(&self, u: &Inputs) -> Option<String> {
+        let i_max = self.params.torque_motor.i_max;
+        (u.current.abs() > i_max).then(|| {
+            format!(
+                "current = {} A exceeds the rated current torque_motor.i_max = {i_max} A: the torque motor saturates",
+                u.current
+            )
+        })
     }
-    fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) {
-        self.valve.derivatives(x, &self.inputs_at(t), dx);
+    fn state_name(&self, i: usize) -> String {
+        self.layout.name(i)
     }
 }

@@ -91,7 +91,7 @@ mod tests {
                     0.04
                 }
             };
-            let mut sim = Simulation::new(p.clone()).unwrap();
+            let mut sim = Simulation::<Valve>::new(p.clone()).unwrap();
             sim.initialize(0.0, Inputs { current: 0.0, p_supply: 15e6, F_load: 0.0 }).unwrap();
             let t_end = if ramp { 4.5 } else { 0.6 };
             let dt = 0.02;

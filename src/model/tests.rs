@@ -2,7 +2,7 @@
 
 use super::*;
 use crate::interface::{Inputs, Parameters};
-use crate::simulation::Simulation;
+use crate::simulation::{InputRamp, Simulation};
 use crate::solver::{OdeSystem, Options, Radau5};
 
 fn inputs(current: f64, p_supply: f64) -> Inputs {
@@ -31,7 +31,7 @@ fn max_difference(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// Brake pressure sampled every `dt` while `current(t)` drives the valve.
-fn run(p: Parameters, t_end: f64, dt: f64, current: impl Fn(f64) -> f64) -> (Vec<f64>, Vec<f64>, Simulation) {
+fn run(p: Parameters, t_end: f64, dt: f64, current: impl Fn(f64) -> f64) -> (Vec<f64>, Vec<f64>, Simulation<Valve>) {
     run_smoothed(p, 1.0, t_end, dt, current)
 }
 
@@ -41,9 +41,10 @@ fn run_smoothed(
     t_end: f64,
     dt: f64,
     current: impl Fn(f64) -> f64,
-) -> (Vec<f64>, Vec<f64>, Simulation) {
-    let mut sim = Simulation::new(p).unwrap();
-    sim.set_smoothing(smoothing);
+) -> (Vec<f64>, Vec<f64>, Simulation<Valve>) {
+    let mut valve = Valve::new(p).unwrap();
+    valve.smoothing = smoothing;
+    let mut sim = Simulation::from_model(valve).unwrap();
     sim.initialize(0.0, inputs(current(0.0), 15e6)).unwrap();
     let (mut t, mut pb) = (vec![0.0], vec![sim.outputs().p_brake]);
     let steps = (t_end / dt).round() as usize;
@@ -175,7 +176,7 @@ fn equilibrium_matches_the_analytic_steady_state() {
 #[test]
 fn simulation_settles_in_the_equilibrium() {
     let (_, pb, sim) = run(params(ValveType::Tsbpsv), 1.5, 1e-2, step40);
-    let v = sim.valve();
+    let v = sim.model();
     let x = v.equilibrium(&inputs(0.04, 15e6)).unwrap();
     let target = v.outputs(&x, &inputs(0.04, 15e6)).p_brake;
     let last = *pb.last().unwrap();
@@ -183,7 +184,7 @@ fn simulation_settles_in_the_equilibrium() {
 }
 
 /// The valve plus one state: the integral of the net oil flow into the circuit.
-struct WithVolumeIntegral<'a>(Frozen<'a>);
+struct WithVolumeIntegral<'a>(InputRamp<'a, Valve>);
 
 impl OdeSystem for WithVolumeIntegral<'_> {
     fn dim(&self) -> usize {
@@ -192,8 +193,8 @@ impl OdeSystem for WithVolumeIntegral<'_> {
     fn rhs(&self, t: f64, x: &[f64], dx: &mut [f64]) {
         let n = self.0.dim();
         let u = self.0.inputs_at(t);
-        self.0.valve.derivatives(&x[..n], &u, &mut dx[..n]);
-        let f = self.0.valve.flows(&x[..n], &u);
+        self.0.model.derivatives(&x[..n], &u, &mut dx[..n]);
+        let f = self.0.model.flows(&x[..n], &u);
         dx[n] = f.supply_to_brake + f.nozzle - f.relief - f.actuator_leakage;
     }
 }
@@ -208,7 +209,7 @@ fn oil_volume_balance_closes_over_a_40_ma_step() {
     let mut nominal = v.nominal();
     nominal.push(1e-6);
     let mut solver = Radau5::new(n + 1, Options::from_nominals(1e-9, &nominal)).unwrap();
-    let frozen = Frozen { valve: &v, inputs: inputs(0.04, 15e6), slopes: Inputs::ZERO, t0: 0.0 };
+    let frozen = InputRamp { model: &v, inputs: inputs(0.04, 15e6), slopes: Inputs::ZERO, t0: 0.0 };
     let mut t = 0.0;
     solver.advance(&WithVolumeIntegral(frozen), &mut t, &mut x, 0.5).unwrap();
     let stored = v.stored_volume(&x[..n]) - stored0;
@@ -231,8 +232,8 @@ fn tolerances_1e6_and_1e9_agree() {
 
 /// The ramp as an importer without input derivatives sends it: the value at the
 /// start of each 1 ms step, held (a jump at every communication point).
-fn run_held_ramp(rtol: f64) -> (Vec<f64>, Simulation) {
-    let mut sim = Simulation::new(with_rtol(rtol)).unwrap();
+fn run_held_ramp(rtol: f64) -> (Vec<f64>, Simulation<Valve>) {
+    let mut sim = Simulation::<Valve>::new(with_rtol(rtol)).unwrap();
     sim.initialize(0.0, inputs(0.0, 15e6)).unwrap();
     let mut pb = vec![sim.outputs().p_brake];
     for k in 1..=4600 {
@@ -293,8 +294,8 @@ fn inputs_changed_after_the_integrator_passed_the_point_continue_from_the_integr
     // A: 1 ms points to 0.5 s (the integrator runs ahead); B: one call to 0.5 s,
     // which lands there. Then both switch to 20 mA at 0.5 s.
     let u = |i: f64| inputs(i, 15e6);
-    let mut a = Simulation::new(with_rtol(1e-8)).unwrap();
-    let mut b = Simulation::new(with_rtol(1e-8)).unwrap();
+    let mut a = Simulation::<Valve>::new(with_rtol(1e-8)).unwrap();
+    let mut b = Simulation::<Valve>::new(with_rtol(1e-8)).unwrap();
     for sim in [&mut a, &mut b] {
         sim.initialize(0.0, u(0.0)).unwrap();
         sim.set_inputs(u(0.04), Inputs::ZERO);
@@ -310,7 +311,7 @@ fn inputs_changed_after_the_integrator_passed_the_point_continue_from_the_integr
     assert_eq!(a.time(), 0.5);
     // The state at 0.5 s integrated again from the last step's start agrees
     // with the interpolated one and with B's to the tolerance.
-    let nominal = a.valve().nominal();
+    let nominal = a.model().nominal();
     let scaled = |x: &[f64], y: &[f64]| {
         x.iter().zip(y).zip(&nominal).map(|((p, q), n)| (p - q).abs() / n.max(p.abs())).fold(0.0, f64::max)
     };
@@ -333,7 +334,7 @@ fn states_stay_finite_over_currents_and_supply_pressures() {
     for valve in [ValveType::Tsbpsv, ValveType::Prototype] {
         for &i in &[0.0, 0.02, -0.02, 0.04, -0.04] {
             for &ps in &[5e6, 10e6, 15e6, 21e6] {
-                let mut sim = Simulation::new(params(valve)).unwrap();
+                let mut sim = Simulation::<Valve>::new(params(valve)).unwrap();
                 sim.initialize(0.0, inputs(0.0, ps)).unwrap();
                 sim.set_inputs(inputs(i, ps), Inputs::ZERO);
                 for k in 1..=10 {
@@ -492,12 +493,12 @@ fn integrator_memory_stays_encodable_after_integrating_to_the_largest_time() {
     // must stay finite, or the memory would no longer decode.
     let mut p = params(ValveType::Tsbpsv);
     p.solver.max_steps = 3000;
-    let mut sim = Simulation::new(p.clone()).unwrap();
+    let mut sim = Simulation::<Valve>::new(p.clone()).unwrap();
     sim.initialize(0.0, Inputs::default()).unwrap();
     sim.advance(f64::MAX).unwrap();
     let mut bytes = Vec::new();
     sim.encode(&mut bytes);
-    let decoded = Simulation::decode(&bytes, &p).expect("the memory decodes");
+    let decoded = Simulation::<Valve>::decode(&bytes, &p).expect("the memory decodes");
     assert_eq!(decoded, sim);
 }
 
@@ -518,7 +519,7 @@ fn oil_volume_balance_closes_when_the_return_line_column_separates() {
         nominal.push(1e-6);
         let mut solver = Radau5::new(n + 1, Options::from_nominals(1e-9, &nominal)).unwrap();
         let u = Inputs { current: -0.04, p_supply: 15e6, F_load: 20e3 };
-        let frozen = Frozen { valve: &v, inputs: u, slopes: Inputs::ZERO, t0: 0.0 };
+        let frozen = InputRamp { model: &v, inputs: u, slopes: Inputs::ZERO, t0: 0.0 };
         let system = WithVolumeIntegral(frozen);
         let (mut t, mut lowest) = (0.0, f64::MAX);
         for k in 1..=400 {

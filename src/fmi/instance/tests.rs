@@ -46,12 +46,13 @@ struct Toy {
     x: f64,
     u: f64,
     limit: f64,
-    initialized: bool,
+    initialized: Option<Interface>,
 }
 
 impl FmuModel for Toy {
     const MODEL_IDENTIFIER: &'static str = "Toy";
     const GUID: &'static str = "{toy}";
+    const STATES: usize = 1;
     fn variables() -> &'static [VariableInfo] {
         VARS
     }
@@ -59,31 +60,59 @@ impl FmuModel for Toy {
         VARS.iter().find(|v| v.base == base && v.vr == vr)
     }
     fn new() -> Self {
-        Toy { t: 0.0, x: 0.0, u: 0.0, limit: 1.0, initialized: false }
+        Toy { t: 0.0, x: 0.0, u: 0.0, limit: 1.0, initialized: None }
     }
     fn set_start_time(&mut self, t0: f64) {
         self.t = t0;
     }
-    fn initialize(&mut self) -> Result<(), String> {
-        self.initialized = true;
+    /// The model checks its parameters' bounds, as a real one does when it is built.
+    fn initialize(&mut self, interface: Interface) -> Result<(), String> {
+        VARS[2].check_bounds(self.limit)?;
+        self.initialized = Some(interface);
         Ok(())
     }
-    fn is_initialized(&self) -> bool {
+    fn interface(&self) -> Option<Interface> {
         self.initialized
     }
     fn time(&self) -> f64 {
         self.t
     }
-    fn do_step(&mut self, t_end: f64) -> Result<(), String> {
+    fn do_step(&mut self, t_end: f64) -> Result<(), Failure> {
         if t_end > self.limit {
             let reached = 0.5 * (self.t + t_end);
             self.x += self.u * (reached - self.t);
             self.t = reached;
-            return Err("step size too small".into());
+            let error = crate::simulation::SimError::new(
+                crate::simulation::Cause::Solver(crate::solver::SolverError::StepSizeUnderflow {
+                    t: reached,
+                    h: 1e-20,
+                }),
+                reached,
+            );
+            return Err(Failure::Stopped { error, advice: None });
         }
         self.x += self.u * (t_end - self.t);
         self.t = t_end;
         Ok(())
+    }
+    fn set_time(&mut self, t: f64) -> Result<(), String> {
+        self.t = t;
+        Ok(())
+    }
+    fn continuous_states(&mut self, x: &mut [f64]) -> Result<(), String> {
+        x[0] = self.x;
+        Ok(())
+    }
+    fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String> {
+        self.x = x[0];
+        Ok(())
+    }
+    fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), String> {
+        dx[0] = self.u;
+        Ok(())
+    }
+    fn nominals(&self, nominal: &mut [f64]) {
+        nominal[0] = 1.0;
     }
     fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<(), String> {
         for (&vr, v) in vrs.iter().zip(values) {
@@ -124,18 +153,32 @@ impl FmuModel for Toy {
         for v in [self.t, self.x, self.u, self.limit] {
             out.put_f64(v);
         }
-        out.put_u8(self.initialized as u8);
+        out.put_u8(match self.initialized {
+            None => 0,
+            Some(Interface::CoSimulation) => 1,
+            Some(Interface::ModelExchange) => 2,
+        });
     }
     fn decode(bytes: &[u8]) -> Result<Self, String> {
         let mut r = Reader::new(bytes);
-        let toy = Toy { t: r.f64()?, x: r.f64()?, u: r.f64()?, limit: r.f64()?, initialized: r.u8()? != 0 };
+        let (t, x, u, limit) = (r.f64()?, r.f64()?, r.f64()?, r.f64()?);
+        let initialized = match r.u8()? {
+            0 => None,
+            1 => Some(Interface::CoSimulation),
+            _ => Some(Interface::ModelExchange),
+        };
+        let toy = Toy { t, x, u, limit, initialized };
         r.finish()?;
         Ok(toy)
     }
 }
 
+fn instance(interface: Interface) -> Instance<Toy> {
+    Instance::<Toy>::new(Logger::new(None, std::ptr::null_mut(), "toy", false), interface)
+}
+
 fn initialized() -> Instance<Toy> {
-    let mut inst = Instance::<Toy>::new(Logger::new(None, std::ptr::null_mut(), "toy", false));
+    let mut inst = instance(Interface::CoSimulation);
     assert_eq!(inst.run(Call::EnterInitializationMode, |i| i.enter_initialization_mode()), OK);
     assert_eq!(inst.run(Call::ExitInitializationMode, |i| i.exit_initialization_mode()), OK);
     inst
@@ -172,7 +215,7 @@ fn failed_step_is_a_discard_at_the_last_good_time() {
 
 #[test]
 fn parameter_bounds_are_checked_when_initialization_ends() {
-    let mut inst = Instance::<Toy>::new(Logger::new(None, std::ptr::null_mut(), "toy", false));
+    let mut inst = instance(Interface::CoSimulation);
     assert_eq!(inst.run(Call::EnterInitializationMode, |i| i.enter_initialization_mode()), OK);
     assert_eq!(inst.run(Call::SetReal, |i| i.set_real(&[2], &[-1.0])), OK);
     let e = inst.exit_initialization_mode().unwrap_err();
@@ -187,7 +230,7 @@ fn serialized_states_no_instance_can_be_in_are_refused() {
     let forge = |state: State, initialized: bool| {
         let mut s = good.clone();
         s.state = state;
-        s.model.initialized = initialized;
+        s.model.initialized = initialized.then_some(Interface::CoSimulation);
         Snapshot::<Toy>::deserialize(&s.serialize()).map(|s| s.state)
     };
     for state in [State::StepInProgress, State::StepCanceled, State::Fatal] {
@@ -195,6 +238,7 @@ fn serialized_states_no_instance_can_be_in_are_refused() {
     }
     assert!(forge(State::StepComplete, false).unwrap_err().contains("inconsistent"));
     assert!(forge(State::Instantiated, true).unwrap_err().contains("inconsistent"));
+    assert!(forge(State::EventMode, true).unwrap_err().contains("inconsistent"), "a co-simulation model in Event Mode");
     for (state, initialized) in
         [(State::Instantiated, false), (State::Terminated, true), (State::Error, true), (State::Error, false)]
     {
@@ -213,4 +257,34 @@ fn serialized_snapshot_round_trips() {
     let mut bad = bytes.clone();
     bad.truncate(bytes.len() - 1);
     assert!(Snapshot::<Toy>::deserialize(&bad).is_err());
+}
+
+#[test]
+fn model_exchange_runs_through_its_modes() {
+    let mut inst = instance(Interface::ModelExchange);
+    assert_eq!(inst.run(Call::EnterInitializationMode, |i| i.enter_initialization_mode()), OK);
+    assert_eq!(inst.run(Call::ExitInitializationMode, |i| i.exit_initialization_mode()), OK);
+    assert_eq!(inst.state(), State::EventMode);
+    assert_eq!(inst.run(Call::DoStep, |i| i.do_step(0.0, 0.1)), ERROR, "no co-simulation step in Model Exchange");
+    assert_eq!(inst.run(Call::SetContinuousStates, |i| i.set_continuous_states(&[1.0])), ERROR, "not in Event Mode");
+    assert_eq!(inst.run(Call::EnterContinuousTimeMode, |i| i.enter_continuous_time_mode()), OK);
+    assert_eq!(inst.run(Call::SetReal, |i| i.set_real(&[0], &[0.5])), OK, "inputs in Continuous-Time Mode");
+    assert_eq!(inst.run(Call::SetReal, |i| i.set_real(&[2], &[2.0])), ERROR, "no parameter in Continuous-Time Mode");
+    assert_eq!(inst.run(Call::SetTime, |i| i.set_time(0.25)), OK);
+    assert_eq!(inst.run(Call::SetContinuousStates, |i| i.set_continuous_states(&[3.0])), OK);
+    assert_eq!(inst.run(Call::SetContinuousStates, |i| i.set_continuous_states(&[f64::NAN])), ERROR);
+    assert_eq!(inst.run(Call::SetContinuousStates, |i| i.set_continuous_states(&[1.0, 2.0])), ERROR, "nx");
+    let mut dx = [0.0];
+    assert_eq!(inst.run(Call::GetDerivatives, |i| i.get_derivatives(&mut dx)), OK);
+    assert_eq!(dx, [0.5]);
+    let mut x = [0.0];
+    assert_eq!(inst.run(Call::GetContinuousStates, |i| i.get_continuous_states(&mut x)), OK);
+    assert_eq!(x, [3.0], "the state set, unchanged by the failed calls");
+    assert_eq!(inst.run(Call::GetEventIndicators, |i| i.get_event_indicators(&mut [])), OK);
+    assert_eq!(inst.run(Call::GetEventIndicators, |i| i.get_event_indicators(&mut [0.0])), ERROR);
+    let snapshot = inst.snapshot();
+    let mut cs = initialized();
+    assert_eq!(cs.run(Call::SetFMUstate, |i| i.restore(&snapshot)), ERROR, "a Model Exchange state in co-simulation");
+    assert_eq!(inst.run(Call::EnterEventMode, |i| i.enter_event_mode()), OK);
+    assert_eq!(inst.run(Call::Terminate, |i| i.terminate()), OK);
 }

@@ -1,0 +1,70 @@
+//! What a [`Model`] declares to be exported by [`OdeFmu`](super::OdeFmu): the tables of its
+//! interface, which `build.rs` generates from the model description. This is the seam
+//! between an FMI-agnostic model and the FMI layer (rust-fmi's split of a generated model
+//! trait and a user model, Reference-FMUs' `model.h`).
+
+use super::variable::{BaseType, VariableInfo};
+use crate::simulation::Model;
+
+/// Parameters by value reference (the generated `Parameters` has these as methods).
+pub trait ParameterTable {
+    /// Real parameter.
+    fn real(&self, vr: u32) -> Option<f64>;
+    /// Sets a Real parameter; `Err` for an unknown value reference.
+    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String>;
+    /// Integer or Enumeration parameter.
+    fn integer(&self, vr: u32) -> Option<i32>;
+    /// Sets an Integer or Enumeration parameter; `Err` for an unknown value reference or
+    /// a value that is no item of the enumeration.
+    fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), String>;
+    /// Boolean parameter.
+    fn boolean(&self, vr: u32) -> Option<bool>;
+    /// Sets a Boolean parameter; `Err` for an unknown value reference.
+    fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), String>;
+}
+
+/// One continuous state of the interface and its derivative.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ExposedState {
+    /// Value reference of the state.
+    pub vr: u32,
+    /// Value reference of its derivative `der(...)`.
+    pub derivative_vr: u32,
+    /// Its nominal value.
+    pub nominal: f64,
+}
+
+/// A model with the interface an FMU exports.
+pub trait Exported: Model<Params: ParameterTable> {
+    /// The model description's `modelIdentifier`.
+    const MODEL_IDENTIFIER: &'static str;
+    /// The model description's `guid`.
+    const GUID: &'static str;
+    /// DefaultExperiment's start time [s].
+    const DEFAULT_START_TIME: f64;
+    /// Value references of the inputs, in the order of [`Model::Inputs`].
+    const INPUTS: &'static [u32];
+    /// Value references of the outputs, in the order of [`Model::Outputs`].
+    const OUTPUTS: &'static [u32];
+    /// The Real parameter that fmi2SetupExperiment's tolerance sets; `None`: not used.
+    const TOLERANCE: Option<u32>;
+    /// The Integer parameter that limits the integrator's steps within one call.
+    const MAX_STEPS: Option<u32>;
+    /// Number of continuous states the interface declares (the largest configuration;
+    /// a model may use fewer, see [`state_position`](Self::state_position)).
+    const STATES: usize;
+
+    /// Every variable, in `ModelVariables` order.
+    fn variables() -> &'static [VariableInfo];
+    /// The variable with this base type and value reference.
+    fn variable(base: BaseType, vr: u32) -> Option<&'static VariableInfo>;
+    /// Continuous state `k < STATES` of the interface.
+    fn exposed_state(k: usize) -> ExposedState;
+    /// `k` of the state with value reference `vr`.
+    fn state_index(vr: u32) -> Option<usize>;
+    /// `k` of the state whose derivative has value reference `vr`.
+    fn derivative_index(vr: u32) -> Option<usize>;
+    /// Position of interface state `k` in this model's state vector; `None` for a state
+    /// this configuration does not use (value 0, derivative 0, decoupled).
+    fn state_position(&self, k: usize) -> Option<usize>;
+}
