@@ -7,6 +7,7 @@
 //! `cargo run --release --example line_convergence`
 
 use brake_pressure_servo_valve::interface::{Inputs, Parameters};
+use brake_pressure_servo_valve::model::Valve;
 use brake_pressure_servo_valve::simulation::Simulation;
 use std::time::Instant;
 
@@ -33,7 +34,7 @@ fn run(segments: i32, ramp: bool) -> (Vec<f64>, f64, u64) {
         }
     };
     let (t_end, dt): (f64, f64) = if ramp { (4.6, 1e-3) } else { (1.0, 1e-4) };
-    let mut sim = Simulation::new(p).expect("parameters");
+    let mut sim = Simulation::<Valve>::new(p).expect("parameters");
     sim.initialize(0.0, Inputs { current: current(0.0), ..Inputs::default() }).expect("equilibrium");
     let start = Instant::now();
     let mut pb = vec![sim.outputs().p_brake];

@@ -77,7 +77,7 @@ struct Step {
 
 /// The step 0 → `current` at `T_STEP`, sampled every 1 ms.
 fn step_response(params: &Parameters, current: f64) -> Step {
-    let mut sim = Simulation::new(params.clone()).expect("parameters");
+    let mut sim = Simulation::<Valve>::new(params.clone()).expect("parameters");
     sim.initialize(0.0, Inputs::default()).expect("equilibrium at 0 mA");
     let n = (T_END / 1e-3).round() as usize;
     let mut samples = Vec::with_capacity(n);
@@ -90,7 +90,7 @@ fn step_response(params: &Parameters, current: f64) -> Step {
         sim.advance(t).expect("step response");
         samples.push(sim.outputs().p_brake);
         opening = opening.max(sim.outputs().x_spool);
-        flow_force = flow_force.max(-sim.valve().flows(sim.state(), &sim.inputs()).spool_flow_force);
+        flow_force = flow_force.max(-sim.model().flows(sim.state(), &sim.inputs()).spool_flow_force);
     }
     let tail = &samples[n - n / 10..];
     let steady = tail.iter().sum::<f64>() / tail.len() as f64;

@@ -12,6 +12,7 @@
 //! Example: `cargo run --release --example trace -- tsb 0.04 step 2 0.001 | tail -1`.
 
 use brake_pressure_servo_valve::interface::*;
+use brake_pressure_servo_valve::model::Valve;
 use brake_pressure_servo_valve::simulation::Simulation;
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -49,7 +50,7 @@ fn main() {
             amp
         }
     };
-    let mut sim = Simulation::new(p).unwrap();
+    let mut sim = Simulation::<Valve>::new(p).unwrap();
     sim.initialize(0.0, Inputs { current: cur(0.0), ..Inputs::default() }).unwrap();
     let n = (tend / dt).round() as usize;
     let (mut pmax, mut tmax) = (0.0f64, 0.0);

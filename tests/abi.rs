@@ -255,7 +255,7 @@ fn instantiate_refuses_and_says_why() {
     let cases: [(Options, &str); 4] = [
         (Options { guid: Some("{00000000-0000-0000-0000-000000000000}".into()), ..Options::default() }, "GUID"),
         (Options { guid: None, ..Options::default() }, "GUID"),
-        (Options { fmu_type: sys::fmi2Type_fmi2ModelExchange, ..Options::default() }, "co-simulation"),
+        (Options { fmu_type: 2, ..Options::default() }, "neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"),
         (Options { name: Some(""), ..Options::default() }, "instanceName"),
     ];
     for (options, reason) in cases {

@@ -5,6 +5,7 @@
 mod common;
 
 use brake_pressure_servo_valve::interface::{Inputs, Parameters};
+use brake_pressure_servo_valve::model::Valve;
 use brake_pressure_servo_valve::simulation::Simulation;
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common};
@@ -46,7 +47,7 @@ fn through_fmu() -> Vec<f64> {
 
 /// p_brake after each step, in-process.
 fn in_process() -> Vec<f64> {
-    let mut sim = Simulation::new(Parameters::default()).expect("default parameters");
+    let mut sim = Simulation::<Valve>::new(Parameters::default()).expect("default parameters");
     sim.initialize(0.0, Inputs::default()).expect("equilibrium");
     let mut p = Vec::new();
     for t in points() {

@@ -82,7 +82,7 @@ fn the_slowest_initializations_found_by_the_fuzzer_stay_within_the_work_budget()
         // The path of fmi2ExitInitializationMode, the best of three runs.
         let mut best = Duration::MAX;
         for _ in 0..3 {
-            let mut sim = Simulation::new(p.clone()).unwrap();
+            let mut sim = Simulation::<Valve>::new(p.clone()).unwrap();
             let started = Instant::now();
             let again = sim.initialize(0.0, u);
             best = best.min(started.elapsed());

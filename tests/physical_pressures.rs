@@ -14,6 +14,7 @@
 
 use brake_pressure_servo_valve::interface::{Inputs, Parameters, ValveType};
 use brake_pressure_servo_valve::model::Layout;
+use brake_pressure_servo_valve::model::Valve;
 use brake_pressure_servo_valve::simulation::Simulation;
 
 const P_SUPPLY: f64 = 15e6;
@@ -97,9 +98,9 @@ fn pressure_states(l: &Layout) -> Vec<(usize, String)> {
 fn run(valve: ValveType, air_fraction: f64, case: &Case) -> Vec<(String, f64, f64)> {
     let mut p = Parameters { valve, ..Parameters::default() };
     p.oil.air_fraction = air_fraction;
-    let mut sim = Simulation::new(p).unwrap();
+    let mut sim = Simulation::<Valve>::new(p).unwrap();
     sim.initialize(0.0, inputs_at(case, 0.0).0).unwrap();
-    let states = pressure_states(&sim.valve().layout);
+    let states = pressure_states(&sim.model().layout);
     let mut ext: Vec<(f64, f64)> = states.iter().map(|&(i, _)| (sim.state()[i], sim.state()[i])).collect();
     let t_end = case.corners.last().unwrap().0;
     let dt = 1e-4;

@@ -269,7 +269,7 @@ fn another_guid_or_format_version_is_refused() {
     other.extend_from_slice(&bytes[f.guid.end..]);
     assert_refused(&inst, &reseal(other), null_mut(), &|| "GUID of another length".into());
     // Other format versions, checksum recomputed.
-    for version in [0u32, 1, 2, 4, 255, u32::MAX] {
+    for version in [0u32, 1, 2, 3, 5, 255, u32::MAX] {
         let mut other = bytes.clone();
         other[f.version_at..f.version_at + 4].copy_from_slice(&version.to_le_bytes());
         assert_refused(&inst, &reseal(other), null_mut(), &|| format!("format version {version}"));

@@ -181,7 +181,7 @@ fn log_events_are_a_handful_and_log_calls_one_per_call() {
         [
             "fmi2SetupExperiment: start time 0 s, stop time 0.4 s, relative tolerance 1e-6 (used by the integrator as solver.rtol)",
             "fmi2EnterInitializationMode: initialization mode entered",
-            "fmi2ExitInitializationMode: initialized at time 0 s",
+            "fmi2ExitInitializationMode: initialized for co-simulation at time 0 s",
             texts[3],
         ]
     );

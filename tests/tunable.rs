@@ -10,6 +10,7 @@ mod common;
 mod harness;
 
 use brake_pressure_servo_valve::interface::{Inputs, Parameters};
+use brake_pressure_servo_valve::model::Valve;
 use brake_pressure_servo_valve::simulation::Simulation;
 use harness::*;
 
@@ -160,7 +161,7 @@ fn solver_max_steps_can_be_raised_after_a_failed_step() {
 /// them by far more.
 #[test]
 fn a_change_continues_like_a_fresh_simulation_from_the_state_there() {
-    let steps = |sim: &mut Simulation, t0: f64, n: usize| -> Vec<[f64; 13]> {
+    let steps = |sim: &mut Simulation<Valve>, t0: f64, n: usize| -> Vec<[f64; 13]> {
         (1..=n)
             .map(|k| {
                 sim.advance(t0 + k as f64 * 1e-3).unwrap();
@@ -170,7 +171,7 @@ fn a_change_continues_like_a_fresh_simulation_from_the_state_there() {
     };
     let mut p0 = Parameters::default();
     p0.solver.rtol = 1e-10;
-    let mut sim = Simulation::new(p0.clone()).unwrap();
+    let mut sim = Simulation::<Valve>::new(p0.clone()).unwrap();
     sim.initialize(0.0, Inputs::default()).unwrap();
     steps(&mut sim, 0.0, 50);
     sim.set_inputs(Inputs { current: 0.04, ..Inputs::default() }, Inputs::ZERO);
@@ -188,10 +189,10 @@ fn a_change_continues_like_a_fresh_simulation_from_the_state_there() {
         let mut tuned = sim.clone();
         tuned.set_params(p1.clone()).unwrap();
         assert!(
-            continuous(tuned.state(), sim.state(), &sim.valve().nominal(), 1e-10),
+            continuous(tuned.state(), sim.state(), &sim.model().nominal(), 1e-10),
             "{name}: the state is continuous"
         );
-        let mut fresh = Simulation::new(p1).unwrap();
+        let mut fresh = Simulation::<Valve>::new(p1).unwrap();
         fresh.start_from(t, sim.state(), sim.inputs()).unwrap();
         let mut untouched = sim.clone();
         let (a, b, c) = (steps(&mut tuned, t, 300), steps(&mut fresh, t, 300), steps(&mut untouched, t, 300));

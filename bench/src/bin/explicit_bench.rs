@@ -102,7 +102,7 @@ struct RadauRun {
 fn radau(problem: Problem, rtol: f64, n_comm: usize) -> RadauRun {
     let mut params = Parameters::default();
     params.solver.rtol = rtol;
-    let mut sim = Simulation::new(params).expect("simulation");
+    let mut sim = Simulation::<Valve>::new(params).expect("simulation");
     sim.initialize(0.0, Inputs::default()).expect("initialize");
     let h = problem.h_comm();
     let mut points = Vec::new();

@@ -364,7 +364,7 @@ impl Problem {
             // The references: no step limit within a doStep (the one of 3 s).
             params.solver.max_steps = params.solver.max_steps.max(10_000_000);
         }
-        let mut sim = Simulation::new(params).expect("simulation");
+        let mut sim = Simulation::<Valve>::new(params).expect("simulation");
         sim.initialize(0.0, Inputs::default()).expect("initialize");
         let n = self.steps();
         let h = self.t_end() / n as f64;
