@@ -241,7 +241,7 @@ impl World<'_> {
         self.stats.by_status[status as usize] += 1;
         let Some(s) = self.slots[slot].as_ref() else { return };
         let state = s.shadow.state;
-        if !allowed(f, state) && status != ERROR {
+        if !allowed(Interface::CoSimulation, f, state) && status != ERROR {
             self.fail(format!("{} in {state:?} returned {status}, the standard forbids it", f.name()));
         }
         if expect_error && status != ERROR {
@@ -258,7 +258,7 @@ impl World<'_> {
             if status == ERROR && !last.2.starts_with(&f.name()) {
                 self.fail(format!("{} failed with a message not naming it: {:?}", f.name(), last.2));
             }
-            if !allowed(f, state) && !last.2.contains("illegal call") {
+            if !allowed(Interface::CoSimulation, f, state) && !last.2.contains("illegal call") {
                 self.fail(format!("{} in {state:?}: message {:?}", f.name(), last.2));
             }
         }
@@ -581,7 +581,7 @@ impl World<'_> {
         // finite, inputs within their bounds (parameters are checked when initialization
         // ends; tunable ones in step mode at once, against their bounds).
         let tuning = state == St::StepComplete;
-        let acceptable = allowed(F::SetReal, state)
+        let acceptable = allowed(Interface::CoSimulation, F::SetReal, state)
             && !null_vr
             && !null_values
             && vrs.iter().zip(&values).all(|(&vr, &x)| match var_by_vr(Base::Real, vr) {
@@ -724,7 +724,7 @@ impl World<'_> {
             return t;
         }
         let state = self.shadow(slot).state;
-        if !allowed(F::GetRealStatus, state) {
+        if !allowed(Interface::CoSimulation, F::GetRealStatus, state) {
             return 0.0;
         }
         let mut t = f64::NAN;
@@ -968,7 +968,7 @@ impl World<'_> {
         if status == OK {
             let shadow = self.snaps[idx].shadow.clone();
             *self.shadow(slot) = shadow;
-        } else if allowed(F::SetFMUstate, self.shadow(slot).state) {
+        } else if allowed(Interface::CoSimulation, F::SetFMUstate, self.shadow(slot).state) {
             self.fail("fmi2SetFMUstate of a valid state refused".into());
         }
     }
@@ -1120,14 +1120,17 @@ impl World<'_> {
             if !into_existing && !ptr.is_null() {
                 self.fail("a refused state made a state".into());
             }
-            if shadow.is_some() && !null_bytes && allowed(F::DeSerializeFMUstate, self.shadow(slot).state) {
+            if shadow.is_some()
+                && !null_bytes
+                && allowed(Interface::CoSimulation, F::DeSerializeFMUstate, self.shadow(slot).state)
+            {
                 self.fail("a real serialized state was refused".into());
             }
             return;
         }
         self.stats.blobs_accepted += 1;
         let recorded = recorded_state(&bytes);
-        if !recorded.is_some_and(|s| REACHABLE.contains(&s)) {
+        if !recorded.is_some_and(|s| Interface::CoSimulation.reachable().contains(&s)) {
             self.fail(format!("a state recording {recorded:?} was accepted"));
         }
         let shadow = shadow.unwrap_or(Shadow { state: recorded.unwrap(), t: None, params: None, inputs: None });

@@ -351,17 +351,17 @@ fn altered_states_with_a_correct_checksum_are_refused_or_behave() {
 /// a real instance can be in, and every output it gives is finite.
 fn behaves(inst: &Inst, what: &str) {
     let state = recorded_state(&inst.serialized()).unwrap_or_else(|| panic!("{what}: no valid state"));
-    assert!(REACHABLE.contains(&state), "{what}: restored into {state:?}, which no real instance reaches");
+    assert!(reachable(state), "{what}: restored into {state:?}, which no real instance reaches");
     let vrs = output_vrs();
     let mut y = vec![0.0; vrs.len()];
-    if allowed(F::GetReal, state) && state != St::InitializationMode {
+    if allowed(inst.interface, F::GetReal, state) && state != St::InitializationMode {
         let status = call!(fmi2GetReal(inst.c, vrs.as_ptr(), vrs.len(), y.as_mut_ptr()));
         assert!(status == OK || status == ERROR, "{what}: {status}");
         if status == OK {
             assert!(y.iter().all(|v| v.is_finite()), "{what}: outputs {y:?}");
         }
     }
-    if allowed(F::GetReal, state) {
+    if allowed(inst.interface, F::GetReal, state) {
         // Every parameter within its bounds, as fmi2ExitInitializationMode requires.
         for v in variables().iter().filter(|v| v.causality == Causality::Parameter) {
             let x = match v.base {
