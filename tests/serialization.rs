@@ -3,6 +3,8 @@
 //! state, random blobs, another GUID and another format version refused with fmi2Error
 //! (and the instance unchanged and still working); and altered states whose checksum was
 //! recomputed either refused or, if accepted, behaving (legal state, finite outputs).
+//! Model Exchange: states taken in event mode and continuous-time mode round trip bit for
+//! bit, and an instance refuses the states of the other interface.
 
 mod common;
 #[macro_use]
@@ -329,18 +331,8 @@ fn altered_states_with_a_correct_checksum_are_refused_or_behave() {
             );
         }
     }
-    // Every instance state recorded with a model that is initialized.
-    for s in [
-        St::Instantiated,
-        St::InitializationMode,
-        St::StepComplete,
-        St::StepInProgress,
-        St::StepFailed,
-        St::StepCanceled,
-        St::Terminated,
-        St::Error,
-        St::Fatal,
-    ] {
+    // Every instance state, of either interface, recorded with a co-simulation model.
+    for s in St::ALL {
         check(&with_recorded_state(&bytes, s), &format!("recorded state {s:?}"), &mut accepted, &mut refused);
     }
     println!("altered states: {accepted} accepted and behaving, {refused} refused");
@@ -413,4 +405,111 @@ fn failed_and_error_states_round_trip() {
     let error = with_recorded_state(&bytes, St::Error);
     other.restore(&error);
     assert_eq!(other.serialized(), error);
+}
+
+/// Bits, for exact comparison.
+fn bits(x: &[f64]) -> Vec<u64> {
+    x.iter().map(|v| v.to_bits()).collect()
+}
+
+/// `n` explicit Euler steps of `h` by the importer of a Model Exchange instance in
+/// continuous-time mode, from time `t`; the states after each, as bits.
+fn euler(inst: &Inst, t: f64, h: f64, n: usize) -> Vec<Vec<u64>> {
+    (1..=n)
+        .map(|k| {
+            let (status, dx) = inst.derivatives();
+            assert_eq!(status, OK, "{:?}", inst.last());
+            let x: Vec<f64> = inst.continuous_states().iter().zip(&dx).map(|(x, dx)| x + h * dx).collect();
+            assert_eq!(inst.set_time(t + k as f64 * h), OK);
+            assert_eq!(inst.set_continuous_states(&x), OK, "{:?}", inst.last());
+            assert_eq!(call!(fmi2CompletedIntegratorStep(inst.c, 1, &mut 0, &mut 0)), OK);
+            bits(&inst.continuous_states())
+        })
+        .collect()
+}
+
+/// A Model Exchange instance after a 40 mA input step and a few integrator steps, left in
+/// continuous-time mode or back in event mode.
+fn exchange_state(event_mode: bool) -> Inst {
+    let inst = Inst::model_exchange();
+    inst.init();
+    assert_eq!(inst.set("current", 0.04), OK);
+    inst.enter_continuous_time_mode();
+    euler(&inst, 0.0, 1e-8, 10);
+    if event_mode {
+        assert_eq!(call!(fmi2EnterEventMode(inst.c)), OK);
+    }
+    inst
+}
+
+/// What an importer reads of a Model Exchange instance: states, derivatives, outputs.
+fn exchange_view(inst: &Inst) -> (Vec<u64>, Vec<u64>, Vec<u64>) {
+    let (status, dx) = inst.derivatives();
+    assert_eq!(status, OK, "{:?}", inst.last());
+    (bits(&inst.continuous_states()), bits(&dx), inst.output_bits())
+}
+
+#[test]
+fn model_exchange_states_round_trip() {
+    for (event_mode, s) in [(true, St::EventMode), (false, St::ContinuousTimeMode)] {
+        let a = exchange_state(event_mode);
+        let seen = exchange_view(&a);
+        // fmi2GetFMUstate and fmi2SetFMUstate on the instance itself, after moving on.
+        let state = a.get_state();
+        let bytes = a.serialize(state);
+        assert_eq!(recorded_state(&bytes), Some(s));
+        if event_mode {
+            a.enter_continuous_time_mode();
+        }
+        euler(&a, 1e-7, 1e-8, 5);
+        assert_ne!(exchange_view(&a).0, seen.0, "{s:?}: the states moved on");
+        assert_eq!(call!(fmi2SetFMUstate(a.c, state)), OK, "{:?}", a.last());
+        a.free_state(state);
+        assert_eq!(exchange_view(&a), seen, "{s:?}: restored in place");
+        assert_eq!(a.serialized(), bytes, "{s:?}");
+        // Serialized, deserialized into another instance.
+        let b = Inst::model_exchange();
+        b.restore(&bytes);
+        assert_eq!(b.serialized(), bytes, "{s:?}: serialize(deserialize(x)) == x");
+        assert_eq!(exchange_view(&b), seen, "{s:?}: states, derivatives and outputs after the round trip");
+        // Both continue identically, bit for bit.
+        for inst in [&a, &b] {
+            if event_mode {
+                inst.enter_continuous_time_mode();
+            }
+        }
+        assert_eq!(euler(&a, 1e-7, 1e-8, 5), euler(&b, 1e-7, 1e-8, 5), "{s:?}: continuation");
+        assert!(a.violations().is_empty() && b.violations().is_empty());
+    }
+}
+
+/// An FMU state of one interface set into an instance of the other: fmi2Error naming the
+/// interfaces, and the instance unchanged. Deserializing is allowed (it makes a state, and
+/// changes no instance).
+#[test]
+fn a_state_of_the_other_interface_is_refused() {
+    let terminated = exchange_state(false);
+    assert_eq!(call!(fmi2Terminate(terminated.c)), OK);
+    let (_, cs) = real_state();
+    let cases = [
+        (Interface::CoSimulation, exchange_state(true).serialized(), "Model Exchange"),
+        (Interface::CoSimulation, exchange_state(false).serialized(), "Model Exchange"),
+        (Interface::CoSimulation, terminated.serialized(), "Model Exchange"),
+        (Interface::ModelExchange, cs, "co-simulation"),
+    ];
+    for (interface, bytes, other) in cases {
+        let inst = Inst::new_for(interface);
+        inst.init();
+        let before = inst.serialized();
+        let (status, s) = inst.deserialize(&bytes);
+        assert_eq!(status, OK, "{:?}", inst.last());
+        let logged = inst.log_count();
+        assert_eq!(call!(fmi2SetFMUstate(inst.c, s)), ERROR, "{other} state into a {interface:?} instance");
+        let (st, category, message) = inst.last();
+        assert!(inst.log_count() > logged && st == ERROR && category == "logStatusError", "{message}");
+        assert!(message.starts_with("fmi2SetFMUstate: ") && message.contains(other), "{message}");
+        inst.free_state(s);
+        assert_eq!(inst.serialized(), before, "the refused state changed the instance");
+        assert!(inst.violations().is_empty(), "{:?}", inst.violations());
+    }
 }
