@@ -16,6 +16,14 @@ pub enum Interface {
 impl Interface {
     pub const BOTH: [Interface; 2] = [Interface::ModelExchange, Interface::CoSimulation];
 
+    /// As the standard's text names it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Interface::ModelExchange => "Model Exchange",
+            Interface::CoSimulation => "co-simulation",
+        }
+    }
+
     /// fmi2Instantiate's `fmuType`.
     pub fn fmu_type(self) -> sys::fmi2Type {
         match self {
