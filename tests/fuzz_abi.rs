@@ -11,9 +11,10 @@
 //! A shadow of each instance's state machine (from the standard's tables in `harness`)
 //! checks every answer: forbidden calls return fmi2Error with a message naming the
 //! function; every fmi2Warning, fmi2Discard or fmi2Error comes with a message; no call
-//! returns anything else; outputs, states and derivatives returned with fmi2OK are finite; the logger's contract holds (format "%s",
-//! category matching the status, no panic inside the FMU); no call takes longer than a
-//! watchdog allows.
+//! returns anything else; outputs, states, nominals and derivatives returned with fmi2OK
+//! are finite; the logger's contract holds (format "%s", category matching the status, no
+//! panic inside the FMU); no call takes longer than a watchdog allows. The fuzzer's parts
+//! are in `tests/fuzz/`.
 //!
 //! The suite runs a short seeded campaign. A long one:
 //!
