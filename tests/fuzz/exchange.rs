@@ -182,11 +182,19 @@ impl World<'_> {
         let valid = n == nx && !null_x && x.iter().all(|v| v.is_finite());
         self.record("fmi2SetContinuousStates", slot, x.first().copied().unwrap_or(0.0), plausible as u8 as f64, n);
         let legal = self.legal(slot, F::SetContinuousStates);
+        // A value not finite among the rest: nothing may be set.
+        let before = if legal && n == nx && !null_x && !valid { self.read_states(slot) } else { None };
         let status = self.run(slot, F::SetContinuousStates, !valid, |c| {
             call!(fmi2SetContinuousStates(c, maybe_null(null_x, x.as_ptr()), n))
         });
         if status == ERROR && legal && valid {
             self.fail(format!("valid continuous states refused: {}", self.last_message(slot)));
+        }
+        if let Some(before) = before {
+            let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            if self.read_states(slot).is_some_and(|after| bits(&after) != bits(&before)) {
+                self.fail("refused continuous states changed the instance's states".into());
+            }
         }
         if status != ERROR {
             self.shadow(slot).states_set |= !plausible;
