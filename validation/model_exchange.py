@@ -1,0 +1,168 @@
+"""The FMU's two interfaces side by side: fmpy's Model Exchange with CVode (the importer
+integrates) against co-simulation (the FMU's own Radau IIA integrates), on the paper's
+experiments, with what each costs.
+
+`simulate_model_exchange` runs fmpy's simulate_fmu with fmi_type="ModelExchange" and
+counts CVode's work (steps, right-hand sides, Jacobians: fmpy gives CVode no Jacobian, so
+each is `nx` more right-hand sides by finite differences) through the SUNDIALS library
+fmpy loads. `python validation/model_exchange.py [FMU]` prints the comparison as Markdown;
+`cargo xtask validate` writes it to validation/INTERFACES.md.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import gc
+import os
+import sys
+import time
+from collections.abc import Iterator
+
+import fmpy.sundials
+import numpy as np
+from fmpy import read_model_description, simulate_fmu
+from fmpy.sundials.libraries import sundials_cvode
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+FMU = os.path.join(HERE, "..", "target", "fmu", "BrakePressureServoValve.fmu")
+T_STEP = 0.2  # s, time of the current step (paper, Figure 8a/b)
+RTOL = 1e-6  # the model description's default tolerance
+
+
+# CVodeReInit sets the integrator's counters back to zero, not the linear solver's.
+INTEGRATOR_COUNTERS = (
+    ("steps", "CVodeGetNumSteps"),
+    ("rhs", "CVodeGetNumRhsEvals"),
+    ("error_test_failures", "CVodeGetNumErrTestFails"),
+)
+LINEAR_SOLVER_COUNTERS = (
+    ("jacobians", "CVodeGetNumJacEvals"),
+    ("jacobian_rhs", "CVodeGetNumLinRhsEvals"),
+)
+
+
+def cvode_counters(cvode_mem: ctypes.c_void_p, counters: tuple[tuple[str, str], ...]) -> dict[str, int]:
+    """CVode's work counters (the integrator's: since its last (re)initialization)."""
+    out = {}
+    for key, name in counters:
+        value = ctypes.c_long(0)
+        getattr(sundials_cvode, name)(ctypes.c_void_p(cvode_mem), ctypes.byref(value))
+        out[key] = value.value
+    return out
+
+
+@contextlib.contextmanager
+def counted_cvode(totals: dict[str, int]) -> Iterator[None]:
+    """fmpy's CVodeSolver, counting its work into `totals` across re-initializations
+    (fmpy re-initializes CVode after every input event)."""
+    base = fmpy.sundials.CVodeSolver
+
+    class Counted(base):  # type: ignore[misc, valid-type]
+        def _add(self) -> None:
+            for key, value in cvode_counters(self.cvode_mem, INTEGRATOR_COUNTERS).items():
+                totals[key] = totals.get(key, 0) + value
+
+        def reset(self, t: float) -> None:
+            self._add()
+            super().reset(t)
+
+        def __del__(self) -> None:
+            self._add()
+            totals.update(cvode_counters(self.cvode_mem, LINEAR_SOLVER_COUNTERS))
+            super().__del__()
+
+    fmpy.sundials.CVodeSolver = Counted
+    try:
+        yield
+    finally:
+        fmpy.sundials.CVodeSolver = base
+
+
+def signal(points: list[tuple[float, float]], p_supply: float = 15e6) -> np.ndarray:
+    """fmpy input table from (t, current) pairs, a repeated time being a step."""
+    rows = [(t, i, p_supply, 0.0) for t, i in points]
+    return np.array(rows, dtype=[(n, np.float64) for n in ("time", "current", "p_supply", "F_load")])
+
+
+def experiments() -> dict[str, tuple[np.ndarray, float]]:
+    """The paper's step and ramp experiments: name -> (input table, stop time)."""
+    steps = {
+        f"{ma} mA step": (signal([(0.0, 0.0), (T_STEP, 0.0), (T_STEP, ma * 1e-3), (1.5, ma * 1e-3)]), 1.5)
+        for ma in (20, 40)
+    }
+    ramp = signal([(0.0, 0.0), (1.5, 0.04), (3.0, 0.04), (4.5, 0.0)])
+    return {**steps, "40 mA ramp": (ramp, 4.5)}
+
+
+def simulate(
+    fmu: str, kind: str, inp: np.ndarray, stop_time: float, valve: int, outputs: list[str]
+) -> tuple[np.ndarray, dict[str, float]]:
+    """One run through fmpy at 1 ms samples; its result and what it cost."""
+    totals: dict[str, int] = {}
+    extra = {"solver": "CVode", "relative_tolerance": RTOL} if kind == "ModelExchange" else {}
+    start = time.perf_counter()
+    with counted_cvode(totals) if kind == "ModelExchange" else contextlib.nullcontext():
+        result = simulate_fmu(
+            fmu,
+            fmi_type=kind,
+            input=inp,
+            start_values={"valve": valve},
+            output=outputs,
+            stop_time=stop_time,
+            output_interval=1e-3,
+            **extra,
+        )
+    gc.collect()  # the solver's counters are read when it is freed
+    return result, {"wall": time.perf_counter() - start, **totals}
+
+
+def samples(result: np.ndarray, name: str) -> dict[float, float]:
+    """Value at each sample time (the last one recorded there: after an input event)."""
+    return {round(float(t), 9): float(v) for t, v in zip(result["time"], result[name])}
+
+
+def deviation(a: np.ndarray, b: np.ndarray, name: str) -> tuple[float, float, int]:
+    """Largest |a - b| over the samples both have, as a fraction of a's range; where; how
+    many samples."""
+    sa, sb = samples(a, name), samples(b, name)
+    common = sorted(set(sa) & set(sb))
+    span = float(np.ptp(a[name]))
+    worst = max(common, key=lambda t: abs(sa[t] - sb[t]))
+    return abs(sa[worst] - sb[worst]) / span, worst, len(common)
+
+
+def comparison(fmu: str = FMU) -> list[dict[str, object]]:
+    """Both interfaces on every experiment and both valves."""
+    nx = read_model_description(fmu).numberOfContinuousStates
+    rows = []
+    for name, (inp, stop_time) in experiments().items():
+        for valve, label in ((1, "TSBPSV"), (2, "prototype")):
+            cs, cs_cost = simulate(fmu, "CoSimulation", inp, stop_time, valve, ["p_brake"])
+            me, me_cost = simulate(fmu, "ModelExchange", inp, stop_time, valve, ["p_brake"])
+            dev, worst, n = deviation(cs, me, "p_brake")
+            rows.append(
+                {"experiment": name, "valve": label, "deviation": dev, "at": worst, "samples": n, "nx": nx,
+                 "cs_wall": cs_cost["wall"], **{f"me_{k}": v for k, v in me_cost.items()}}
+            )
+    return rows
+
+
+def markdown(rows: list[dict[str, object]]) -> str:
+    """The comparison as a Markdown table."""
+    lines = [
+        "| experiment | valve | max \\|ME − CS\\| / range (at) | CVode steps | RHS (of them for Jacobians) | "
+        "Jacobians | ME wall [s] | CS wall [s] |",
+        "|---|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['experiment']} | {r['valve']} | {r['deviation']:.1e} ({r['at']:.3f} s) | {r['me_steps']} | "
+            f"{r['me_rhs'] + r['me_jacobian_rhs']} ({r['me_jacobian_rhs']}) | {r['me_jacobians']} | "
+            f"{r['me_wall']:.2f} | {r['cs_wall']:.2f} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":
+    print(markdown(comparison(sys.argv[1] if len(sys.argv) > 1 else FMU)), end="")
