@@ -11,3 +11,27 @@
 //! ```
 
 include!(concat!(env!("OUT_DIR"), "/variables.rs"));
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmi::variable::Causality;
+
+    /// The parameter table of validation/MODEL.md agrees with the model description.
+    #[test]
+    fn model_md_lists_every_parameter() {
+        let doc = include_str!("../validation/MODEL.md");
+        for v in VARIABLES.iter().filter(|v| v.causality == Causality::Parameter) {
+            let row = doc.lines().find(|l| l.starts_with(&format!("| `{}` |", v.name)));
+            let row = row.unwrap_or_else(|| panic!("validation/MODEL.md has no row for {}", v.name));
+            let start: f64 = row.split('|').nth(2).unwrap().trim().parse().unwrap();
+            assert_eq!(
+                Some(start),
+                v.start,
+                "validation/MODEL.md: {} is {start}, the model description says {:?}",
+                v.name,
+                v.start
+            );
+        }
+    }
+}

@@ -434,25 +434,6 @@ fn regularisation_effect_is_below_the_integration_tolerance() {
 }
 
 #[test]
-fn model_md_lists_every_parameter() {
-    use crate::fmi::variable::Causality;
-    use crate::interface::VARIABLES;
-    let doc = include_str!("../../validation/MODEL.md");
-    for v in VARIABLES.iter().filter(|v| v.causality == Causality::Parameter) {
-        let row = doc.lines().find(|l| l.starts_with(&format!("| `{}` |", v.name)));
-        let row = row.unwrap_or_else(|| panic!("validation/MODEL.md has no row for {}", v.name));
-        let start: f64 = row.split('|').nth(2).unwrap().trim().parse().unwrap();
-        assert_eq!(
-            Some(start),
-            v.start,
-            "validation/MODEL.md: {} is {start}, the model description says {:?}",
-            v.name,
-            v.start
-        );
-    }
-}
-
-#[test]
 fn parameters_outside_their_bounds_are_refused_not_panicked_on() {
     let mut p = params(ValveType::Tsbpsv);
     p.actuator.y_max = -0.41;

@@ -6,7 +6,8 @@
 //!   environment if needed, builds the FMU (and the prototype-default FMU of `compat`), runs
 //!   the Rust tests and the Python (fmpy) tests; fails if any fails.
 //! - `cargo xtask validate`: builds the FMU and runs the validation through it with fmpy
-//!   (`validation/validate.py`): regenerates `validation/REPORT.md`, `validation/figures/` and
+//!   (`validation/validate.py`, and `validation/model_exchange.py` for
+//!   `validation/INTERFACES.md`): regenerates `validation/REPORT.md`, `validation/figures/` and
 //!   `validation/reference/`, and prints the key figures.
 //! - `cargo xtask demo`: the same as `validate` (the paper's experiments and the report).
 //! - `cargo xtask calibrate --data RIG.csv [--data ...] --fit NAME[,NAME...] [--start NAME=VALUE,...]
@@ -168,12 +169,18 @@ fn cargo(env: &[(String, String)]) -> Command {
 
 /// The FMU, then the validation through it with fmpy: the paper's experiments and the
 /// characteristics beyond them, written to `validation/REPORT.md`, `validation/figures/` and
-/// `validation/reference/`.
+/// `validation/reference/`; both interfaces compared in `validation/INTERFACES.md`.
 fn validate() -> Result<()> {
     let venv = venv()?;
     let fmu = build_fmu_with(&venv.bindgen_env()?)?;
     println!("{}", fmu.display());
-    run(Command::new(&venv.python).arg(repo().join("validation").join("validate.py")).arg(&fmu).current_dir(repo()))
+    let validation = repo().join("validation");
+    run(Command::new(&venv.python).arg(validation.join("validate.py")).arg(&fmu).current_dir(repo()))?;
+    run(Command::new(&venv.python)
+        .arg(validation.join("model_exchange.py"))
+        .arg(&fmu)
+        .arg(validation.join("INTERFACES.md"))
+        .current_dir(repo()))
 }
 
 // --- compat ------------------------------------------------------------------------------
