@@ -268,5 +268,8 @@ struct Model {
     variables: Vec<Variable>,
     states: Vec<StateDecl>,
     /// unit -> display units used with it (name, factor, offset), both as FMI defines them.
-    units: BTreeMap<String, (Dims, BTreeMap<String, (f64, f64)>)>,
+    units: UnitTable,
 }
+
+/// Unit name -> its dimensions and its display units (name -> factor, offset).
+type UnitTable = BTreeMap<String, (Dims, BTreeMap<String, (f64, f64)>)>;

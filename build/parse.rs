@@ -156,7 +156,7 @@ pub(crate) fn parse(text: &str) -> Result<Model, String> {
     let vars = root.child("Variables").ok_or_else(|| root.err("needs <Variables>"))?;
     let mut variables: Vec<Variable> = Vec::new();
     let mut names = BTreeSet::new();
-    let mut units: BTreeMap<String, (Dims, BTreeMap<String, (f64, f64)>)> = BTreeMap::new();
+    let mut units: UnitTable = BTreeMap::new();
     let mut pending_depends: Vec<(usize, Vec<String>)> = Vec::new();
     for v in &vars.children {
         if v.name != "Variable" {

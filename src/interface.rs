@@ -10,7 +10,13 @@
 //! assert_eq!(Inputs::default().get(vr::CURRENT), Some(0.0));
 //! ```
 
-include!(concat!(env!("OUT_DIR"), "/variables.rs"));
+// Generated code: literals as the XML has them (a bound of pi/2 written out), and matches
+// that may have one arm for a base type with no variable.
+#[allow(clippy::approx_constant, clippy::match_single_binding)]
+mod generated {
+    include!(concat!(env!("OUT_DIR"), "/variables.rs"));
+}
+pub use generated::*;
 
 #[cfg(test)]
 mod tests {

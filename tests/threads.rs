@@ -30,7 +30,7 @@ impl Run {
         assert_eq!(inst.set("solver.rtol", [1e-6, 1e-5, 1e-7][k % 3]), OK);
         assert_eq!(inst.set_int("brake_line.segments", 1 + (k % 4) as i32), OK);
         assert_eq!(inst.set("F_load", 100.0 * k as f64), OK);
-        if k % 5 == 0 {
+        if k.is_multiple_of(5) {
             assert_eq!(call!(fmi2SetDebugLogging(inst.c, 1, 0, std::ptr::null())), OK);
         }
         inst.init();

@@ -177,7 +177,8 @@ fn a_change_continues_like_a_fresh_simulation_from_the_state_there() {
     sim.set_inputs(Inputs { current: 0.04, ..Inputs::default() }, Inputs::ZERO);
     steps(&mut sim, 0.05, 20);
     let t = sim.time();
-    let changes: [(&str, fn(&mut Parameters)); 4] = [
+    type Change = (&'static str, fn(&mut Parameters));
+    let changes: [Change; 4] = [
         ("actuator.Kg", |p| p.actuator.Kg = 3e6),
         ("actuator.Bg", |p| p.actuator.Bg = 5e3),
         ("actuator.B_seal", |p| p.actuator.B_seal = 1e3),

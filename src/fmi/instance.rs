@@ -537,13 +537,14 @@ impl<M: FmuModel> Snapshot<M> {
         }
         let model = M::decode(r.bytes()?)?;
         r.finish()?;
-        let consistent = match (state, model.interface()) {
-            (State::Instantiated | State::InitializationMode, None) => true,
-            (State::StepComplete | State::StepFailed, Some(Interface::CoSimulation)) => true,
-            (State::EventMode | State::ContinuousTimeMode, Some(Interface::ModelExchange)) => true,
-            (State::Terminated, Some(_)) | (State::Error, _) => true,
-            _ => false,
-        };
+        let consistent = matches!(
+            (state, model.interface()),
+            (State::Instantiated | State::InitializationMode, None)
+                | (State::StepComplete | State::StepFailed, Some(Interface::CoSimulation))
+                | (State::EventMode | State::ContinuousTimeMode, Some(Interface::ModelExchange))
+                | (State::Terminated, Some(_))
+                | (State::Error, _)
+        );
         if !consistent {
             let model_phase =
                 model.interface().map_or("not initialized".to_string(), |i| format!("initialized for {}", i.name()));

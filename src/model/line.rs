@@ -83,6 +83,8 @@ impl Line {
     /// `p` are the node pressures, `q` the segment flows (node `k` to `k + 1`);
     /// `q_in` enters node 0 and `q_out` leaves the last node. Writes `dp` and `dq`.
     /// Each node's bulk modulus is the oil's at its own pressure ([`Oil::bulk_modulus`]).
+    // The arguments are the equation's quantities, each named as in MODEL.md.
+    #[allow(clippy::too_many_arguments)]
     pub fn rates(
         &self,
         oil: &Oil,

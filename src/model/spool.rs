@@ -81,6 +81,8 @@ impl MeteringFlows {
 /// it grows with the opening *and* the pressure drop across the edge: during a step it is
 /// strongest when the target is low and the supply edge sees most of the supply pressure.
 /// `jet` is [`flow_force_coefficient`]`(p)`, computed once per valve.
+// The arguments are the equation's quantities, each named as in MODEL.md.
+#[allow(clippy::too_many_arguments)]
 pub fn metering(
     p: &SpoolParameters,
     jet: f64,

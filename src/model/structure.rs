@@ -171,7 +171,7 @@ mod tests {
 
     #[test]
     fn sparse_iteration_matrices_solve_like_dense_lu_or_refuse() {
-        const GAMMA: f64 = 3.637_834_252_744_495_7;
+        const GAMMA: f64 = 3.637_834_252_744_496;
         let mut refused = 0;
         let mut solved = 0;
         let mut worst = 0.0f64;

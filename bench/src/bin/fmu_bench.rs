@@ -32,6 +32,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use brake_pressure_servo_valve::interface::{vr, Inputs, Parameters, GUID};
+use brake_pressure_servo_valve::model::Valve;
 use brake_pressure_servo_valve::simulation::Simulation;
 
 // --- counting allocator ------------------------------------------------------------------
