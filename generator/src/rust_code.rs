@@ -61,7 +61,7 @@ pub(crate) fn start_literal(v: &Variable, model: &Model) -> String {
 }
 
 /// `StateGroup`, `StateVariable`, `STATES` and their lookups.
-pub(crate) fn state_code(r: &mut String, model: &Model) {
+pub(crate) fn state_code(r: &mut String, model: &Model) -> Result<(), String> {
     let _ = writeln!(
         r,
         "/// Where a state variable lives in the model's state vector: the `layout` of its `<State>`\n\
@@ -98,7 +98,7 @@ pub(crate) fn state_code(r: &mut String, model: &Model) {
         let (d, k) = v.state.unwrap_or_default();
         let derivative =
             model.variables.iter().find(|x| x.derivative_of.is_some_and(|s| model.variables[s].vr == v.vr));
-        let Some(derivative) = derivative else { fail(&format!("{} has no derivative", v.name)) };
+        let derivative = derivative.ok_or_else(|| format!("{} has no derivative", v.name))?;
         let _ = writeln!(
             r,
             "    StateVariable {{ name: {}, vr: vr::{}, derivative_vr: vr::{}, group: StateGroup::{}, element: {k}, nominal: {} }},",
@@ -118,7 +118,7 @@ pub(crate) fn state_code(r: &mut String, model: &Model) {
     for (i, (v, d)) in states.iter().zip(&derivatives).enumerate() {
         let state_of_d = d.derivative_of.map(|s| model.variables[s].vr);
         if v.vr != first + i as u32 || d.vr != first_derivative + i as u32 || state_of_d != Some(v.vr) {
-            fail("states and their derivatives must have consecutive value references in the same order");
+            return Err("states and their derivatives must have consecutive value references in the same order".into());
         }
     }
     let _ = writeln!(
@@ -128,10 +128,25 @@ pub(crate) fn state_code(r: &mut String, model: &Model) {
          /// The state variable whose derivative `der(name)` has this value reference.\n\
          pub fn state_of_derivative(vr: u32) -> Option<&'static StateVariable> {{\n    STATES.get(usize::try_from(vr.checked_sub({first_derivative})?).ok()?)\n}}\n"
     );
+    Ok(())
+}
+pub(crate) fn rust_code(model: &Model, guid: &str) -> Result<String, String> {
+    let mut r = String::new();
+    header(&mut r, model, guid);
+    enumerations(&mut r, model);
+    signal_structs(&mut r, model);
+    parameter_structs(&mut r, model);
+    parameter_accessors(&mut r, model);
+    value_references(&mut r, model);
+    variable_table(&mut r, model);
+    state_code(&mut r, model)?;
+    variable_lookup(&mut r, model);
+    Ok(r)
 }
 
-pub(crate) fn rust_code(model: &Model, guid: &str) -> String {
-    let mut r = String::new();
+/// The file's header: identifier, GUID, the model description and documentation, the
+/// default experiment.
+fn header(r: &mut String, model: &Model, guid: &str) {
     let e = &model.experiment;
     let _ = write!(
         r,
@@ -164,7 +179,10 @@ pub(crate) fn rust_code(model: &Model, guid: &str) -> String {
         rust_f64(e.step),
     );
 
-    // Enumerations.
+}
+
+/// One Rust enum per enumeration type, with conversions from and to its items' values.
+fn enumerations(r: &mut String, model: &Model) {
     for t in &model.types {
         let name = camel(&t.name);
         let _ = writeln!(
@@ -188,7 +206,11 @@ pub(crate) fn rust_code(model: &Model, guid: &str) -> String {
         );
     }
 
-    // Inputs and Outputs.
+}
+
+/// `Inputs` and `Outputs`: one field per Real input or output, their value references,
+/// accessors and `impl Signals`.
+fn signal_structs(r: &mut String, model: &Model) {
     for (sname, causality, what) in [
         ("Inputs", Causality::Input, "Real inputs, one field per FMI input (Default: start values)."),
         ("Outputs", Causality::Output, "Real outputs, one field per FMI output (Default: zeros)."),
@@ -238,10 +260,13 @@ pub(crate) fn rust_code(model: &Model, guid: &str) -> String {
             let _ = writeln!(r, "            vr::{} => Some(&mut self.{}),", v.const_name(), v.name);
         }
         let _ = writeln!(r, "            _ => None,\n        }}\n    }}\n}}\n");
-        signals_impl(&mut r, sname, &names);
+        signals_impl(r, sname, &names);
     }
 
-    // Parameters: one struct per component, in order of first appearance.
+}
+
+/// `Parameters`: one struct per component, in order of first appearance.
+fn parameter_structs(r: &mut String, model: &Model) {
     let params: Vec<&Variable> = model.variables.iter().filter(|v| v.causality == Causality::Parameter).collect();
     let mut components: Vec<&str> = Vec::new();
     for v in &params {
@@ -279,6 +304,11 @@ pub(crate) fn rust_code(model: &Model, guid: &str) -> String {
     }
     let _ = writeln!(r, "        }}\n    }}\n}}\n");
 
+}
+
+/// Parameters by value reference, and the one check of their bounds.
+fn parameter_accessors(r: &mut String, model: &Model) {
+    let params: Vec<&Variable> = model.variables.iter().filter(|v| v.causality == Causality::Parameter).collect();
     let field = |v: &Variable| v.name.clone();
     let _ = writeln!(r, "impl Parameters {{");
     let _ = writeln!(r, "    /// Real parameter by value reference.\n    pub fn real(&self, vr: u32) -> Option<f64> {{\n        match vr {{");
@@ -338,7 +368,10 @@ pub(crate) fn rust_code(model: &Model, guid: &str) -> String {
          v.check_bounds(x)?;\n            }}\n        }}\n        Ok(())\n    }}\n}}\n"
     );
 
-    // Value references.
+}
+
+/// `mod vr`: one constant per variable.
+fn value_references(r: &mut String, model: &Model) {
     let _ = writeln!(r, "/// Value references, one constant per variable, unique over all types (Enumerations\n/// are accessed with the Integer functions).\npub mod vr {{");
     for v in &model.variables {
         let _ = writeln!(
@@ -352,7 +385,10 @@ pub(crate) fn rust_code(model: &Model, guid: &str) -> String {
     }
     let _ = writeln!(r, "}}\n");
 
-    // Variable table, in ModelVariables order.
+}
+
+/// `VARIABLES`: every variable, in ModelVariables order.
+fn variable_table(r: &mut String, model: &Model) {
     let _ = writeln!(r, "/// Every variable, in the order of `ModelVariables` (index = position + 1).\npub static VARIABLES: &[VariableInfo] = &[");
     let opt = |x: Option<f64>| x.map(|x| format!("Some({})", rust_f64(x))).unwrap_or_else(|| "None".into());
     let opt_str =
@@ -387,8 +423,10 @@ pub(crate) fn rust_code(model: &Model, guid: &str) -> String {
         );
     }
     let _ = writeln!(r, "];\n");
-    state_code(&mut r, model);
-    // Lookup by (base type, value reference): value references are dense per base type.
+}
+
+/// `variable(base, vr)`: value references are dense per base type.
+fn variable_lookup(r: &mut String, model: &Model) {
     let _ = writeln!(r, "/// The variable with this base type and value reference.\npub fn variable(base: BaseType, vr: u32) -> Option<&'static VariableInfo> {{\n    let index = match (base, vr) {{");
     for (i, v) in model.variables.iter().enumerate() {
         let base = match v.ty.base() {
@@ -399,7 +437,6 @@ pub(crate) fn rust_code(model: &Model, guid: &str) -> String {
         let _ = writeln!(r, "        (BaseType::{base}, {}) => {i},", v.vr);
     }
     let _ = writeln!(r, "        _ => return None,\n    }};\n    Some(&VARIABLES[index])\n}}");
-    r
 }
 
 /// `impl Signals` for the generated `Inputs` or `Outputs` (fields by position).
