@@ -107,7 +107,41 @@ pub(crate) fn parse(text: &str) -> Result<Model, String> {
     if !is_identifier(&identifier) {
         return Err(root.err("modelIdentifier must be a C identifier"));
     }
-    let experiment = match root.child("DefaultExperiment") {
+    let experiment = default_experiment(&root)?;
+    let types = enumeration_types(&root)?;
+    let display_defs = display_units(&root)?;
+    let vars = root.child("Variables").ok_or_else(|| root.err("needs <Variables>"))?;
+    let mut variables: Vec<Variable> = Vec::new();
+    let mut names = BTreeSet::new();
+    let mut units: UnitTable = BTreeMap::new();
+    let mut pending_depends: Vec<(usize, Vec<String>)> = Vec::new();
+    for v in &vars.children {
+        let declared = Declared { types: &types, display_defs: &display_defs };
+        let (variable, depends_names) = variable(v, &declared, &mut names, &mut units, variables.len() as u32)?;
+        variables.push(variable);
+        // Resolved below, once all inputs and states are known.
+        pending_depends.push((variables.len() - 1, depends_names));
+    }
+    let states = parse_states(&root, &names, &mut units)?;
+    append_states(&mut variables, &states);
+    resolve_dependencies(&mut variables, pending_depends, &states)?;
+    check_model(&variables, &units, &display_defs, &experiment)?;
+    Ok(Model {
+        name: root.req("modelName")?.to_string(),
+        identifier,
+        version: root.attr("version").unwrap_or("0").to_string(),
+        description: root.attr("description").unwrap_or_default().to_string(),
+        experiment,
+        types,
+        variables,
+        states,
+        units,
+    })
+}
+
+/// `<DefaultExperiment>`.
+fn default_experiment(root: &Elem) -> Result<DefaultExperiment, String> {
+    Ok(match root.child("DefaultExperiment") {
         Some(e) => DefaultExperiment {
             start: number(e, "startTime")?.unwrap_or(0.0),
             stop: number(e, "stopTime")?.unwrap_or(1.0),
@@ -115,8 +149,11 @@ pub(crate) fn parse(text: &str) -> Result<Model, String> {
             step: number(e, "stepSize")?.unwrap_or(1e-3),
         },
         None => return Err(root.err("needs a <DefaultExperiment>")),
-    };
+    })
+}
 
+/// `<Types>`: the enumerations.
+fn enumeration_types(root: &Elem) -> Result<Vec<EnumType>, String> {
     let mut types = Vec::new();
     for t in root.child("Types").map(|t| t.children.as_slice()).unwrap_or_default() {
         let name = t.req("name")?.to_string();
@@ -142,7 +179,11 @@ pub(crate) fn parse(text: &str) -> Result<Model, String> {
         }
         types.push(EnumType { name, description: t.attr("description").unwrap_or_default().into(), items });
     }
+    Ok(types)
+}
 
+/// `<DisplayUnits>`.
+fn display_units(root: &Elem) -> Result<Vec<DisplayUnitDef>, String> {
     let mut display_defs = Vec::new();
     for d in root.child("DisplayUnits").map(|t| t.children.as_slice()).unwrap_or_default() {
         display_defs.push(DisplayUnitDef {
@@ -152,210 +193,253 @@ pub(crate) fn parse(text: &str) -> Result<Model, String> {
             offset: number(d, "offset")?.unwrap_or(0.0),
         });
     }
+    Ok(display_defs)
+}
 
-    let vars = root.child("Variables").ok_or_else(|| root.err("needs <Variables>"))?;
-    let mut variables: Vec<Variable> = Vec::new();
-    let mut names = BTreeSet::new();
-    let mut units: UnitTable = BTreeMap::new();
-    let mut pending_depends: Vec<(usize, Vec<String>)> = Vec::new();
-    for v in &vars.children {
-        if v.name != "Variable" {
-            return Err(v.err("expected <Variable>"));
+/// What a variable may refer to: the enumerations and the declared display units.
+pub(crate) struct Declared<'a> {
+    types: &'a [EnumType],
+    display_defs: &'a [DisplayUnitDef],
+}
+
+/// One `<Variable>`, with value reference `vr`, and the names its `dependsOn` lists.
+fn variable(
+    v: &Elem,
+    declared: &Declared<'_>,
+    names: &mut BTreeSet<String>,
+    units: &mut UnitTable,
+    vr: u32,
+) -> Result<(Variable, Vec<String>), String> {
+    if v.name != "Variable" {
+        return Err(v.err("expected <Variable>"));
+    }
+    let name = variable_name(v, names)?;
+    let (ty, causality, variability) = type_and_causality(v)?;
+    let declared_type = declared_type(v, ty, declared.types)?;
+    let (unit, display_unit) = unit_and_display_unit(v, ty, declared.display_defs, units)?;
+    let (start, min, max, nominal) = start_and_bounds(v, ty, causality, declared_type.map(|t| &declared.types[t]))?;
+    let source = v.attr("source").map(str::to_string);
+    if causality == Causality::Parameter && source.as_deref().is_none_or(|s| s.trim().is_empty()) {
+        return Err(v.err("a parameter needs a source (\"Table 1\", \"Eq 5\", \"chosen: why\")"));
+    }
+    let depends_names: Vec<String> =
+        v.attr("dependsOn").unwrap_or_default().split_whitespace().map(str::to_string).collect();
+    if !depends_names.is_empty() && causality != Causality::Output {
+        return Err(v.err("dependsOn is for outputs"));
+    }
+    let description = v.attr("description").unwrap_or_default().to_string();
+    if description.contains(['\n', '\r', '\t']) {
+        return Err(v.err("the description must be one line"));
+    }
+    // `vr`: unique over all types (FMI only needs it per base type, but some importers
+    // key variables by value reference alone), increasing in file order.
+    let variable = Variable {
+        line: v.line,
+        name,
+        ty,
+        declared_type,
+        causality,
+        variability,
+        unit,
+        display_unit,
+        start,
+        min,
+        max,
+        nominal,
+        description,
+        source,
+        depends_on: Vec::new(),
+        vr,
+        state: None,
+        derivative_of: None,
+    };
+    Ok((variable, depends_names))
+}
+
+/// The name: `symbol` or `component.symbol`, unique.
+fn variable_name(v: &Elem, names: &mut BTreeSet<String>) -> Result<String, String> {
+    let name = v.req("name")?.to_string();
+    let parts: Vec<&str> = name.split('.').collect();
+    if parts.len() > 2 || !parts.iter().all(|p| is_identifier(p)) {
+        return Err(v.err("names are `symbol` or `component.symbol`, each an identifier"));
+    }
+    if let Some(k) = parts.iter().find(|p| RUST_KEYWORDS.contains(p)) {
+        return Err(v.err(format!("`{k}` is a Rust keyword; choose another name")));
+    }
+    if !names.insert(name.clone()) {
+        return Err(v.err("duplicate variable name"));
+    }
+    Ok(name)
+}
+
+/// Type, causality and variability, and the combinations the generator supports.
+fn type_and_causality(v: &Elem) -> Result<(Type, Causality, &'static str), String> {
+    let ty = match v.req("type")? {
+        "Real" => Type::Real,
+        "Integer" => Type::Integer,
+        "Boolean" => Type::Boolean,
+        "Enumeration" => Type::Enumeration,
+        other => return Err(v.err(format!("unknown type \"{other}\" (Real, Integer, Boolean, Enumeration)"))),
+    };
+    let causality = match v.req("causality")? {
+        "parameter" => Causality::Parameter,
+        "input" => Causality::Input,
+        "output" => Causality::Output,
+        other => return Err(v.err(format!("unknown causality \"{other}\" (parameter, input, output)"))),
+    };
+    let variability: &'static str = match (causality, v.attr("variability")) {
+        (Causality::Parameter, None | Some("fixed")) => "fixed",
+        // Tunable: changed between steps, from that communication point on. What sets the
+        // state layout or the model's structure must stay fixed.
+        (Causality::Parameter, Some("tunable")) if matches!(ty, Type::Real | Type::Integer) => "tunable",
+        (_, Some("continuous")) if ty == Type::Real => "continuous",
+        (_, Some("discrete")) if ty != Type::Real => "discrete",
+        (_, None) if ty == Type::Real => "continuous",
+        (_, None) => "discrete",
+        (c, Some(other)) => {
+            return Err(v.err(format!("variability \"{other}\" is not allowed for a {} {}", ty.name(), c.name())))
         }
-        let name = v.req("name")?.to_string();
-        let parts: Vec<&str> = name.split('.').collect();
-        if parts.len() > 2 || !parts.iter().all(|p| is_identifier(p)) {
-            return Err(v.err("names are `symbol` or `component.symbol`, each an identifier"));
+    };
+    if ty == Type::Boolean && causality != Causality::Parameter {
+        // The glue keeps Inputs and Outputs all-Real; add Boolean fields there first.
+        return Err(v.err("Boolean inputs and outputs are not supported by the generator"));
+    }
+    if causality != Causality::Parameter && ty != Type::Real {
+        return Err(v.err("inputs and outputs must be Real"));
+    }
+    Ok((ty, causality, variability))
+}
+
+/// The enumeration type of an Enumeration variable.
+fn declared_type(v: &Elem, ty: Type, types: &[EnumType]) -> Result<Option<usize>, String> {
+    Ok(match (ty, v.attr("declaredType")) {
+        (Type::Enumeration, Some(d)) => {
+            Some(types.iter().position(|t| t.name == d).ok_or_else(|| v.err(format!("unknown declaredType \"{d}\"")))?)
         }
-        if let Some(k) = parts.iter().find(|p| RUST_KEYWORDS.contains(p)) {
-            return Err(v.err(format!("`{k}` is a Rust keyword; choose another name")));
+        (Type::Enumeration, None) => return Err(v.err("an Enumeration needs declaredType")),
+        (_, Some(_)) => return Err(v.err("declaredType is only for Enumeration variables")),
+        (_, None) => None,
+    })
+}
+
+/// Unit and display unit, entered in the unit table with the display unit's conversion.
+fn unit_and_display_unit(
+    v: &Elem,
+    ty: Type,
+    display_defs: &[DisplayUnitDef],
+    units: &mut UnitTable,
+) -> Result<(Option<String>, Option<String>), String> {
+    let unit = v.attr("unit").map(str::to_string);
+    let display_unit = v.attr("displayUnit").map(str::to_string);
+    if ty != Type::Real && (unit.is_some() || display_unit.is_some() || v.attr("nominal").is_some()) {
+        return Err(v.err("unit, displayUnit and nominal are for Real variables"));
+    }
+    if display_unit.is_some() && unit.is_none() {
+        return Err(v.err("displayUnit needs a unit"));
+    }
+    if let Some(u) = &unit {
+        let dims = parse_unit(u).map_err(|e| v.err(format!("unit \"{u}\": {e}")))?;
+        if dims.factor != 1.0 || dims.offset != 0.0 {
+            return Err(
+                v.err(format!("unit \"{u}\" is not coherent SI (factor {}); use SI and a displayUnit", dims.factor))
+            );
         }
-        if !names.insert(name.clone()) {
-            return Err(v.err("duplicate variable name"));
-        }
-        let ty = match v.req("type")? {
-            "Real" => Type::Real,
-            "Integer" => Type::Integer,
-            "Boolean" => Type::Boolean,
-            "Enumeration" => Type::Enumeration,
-            other => return Err(v.err(format!("unknown type \"{other}\" (Real, Integer, Boolean, Enumeration)"))),
-        };
-        let causality = match v.req("causality")? {
-            "parameter" => Causality::Parameter,
-            "input" => Causality::Input,
-            "output" => Causality::Output,
-            other => return Err(v.err(format!("unknown causality \"{other}\" (parameter, input, output)"))),
-        };
-        let variability: &'static str = match (causality, v.attr("variability")) {
-            (Causality::Parameter, None | Some("fixed")) => "fixed",
-            // Tunable: changed between steps, from that communication point on. What sets the
-            // state layout or the model's structure must stay fixed.
-            (Causality::Parameter, Some("tunable")) if matches!(ty, Type::Real | Type::Integer) => "tunable",
-            (_, Some("continuous")) if ty == Type::Real => "continuous",
-            (_, Some("discrete")) if ty != Type::Real => "discrete",
-            (_, None) if ty == Type::Real => "continuous",
-            (_, None) => "discrete",
-            (c, Some(other)) => {
-                return Err(v.err(format!("variability \"{other}\" is not allowed for a {} {}", ty.name(), c.name())))
-            }
-        };
-        if ty == Type::Boolean && causality != Causality::Parameter {
-            // The glue keeps Inputs and Outputs all-Real; add Boolean fields there first.
-            return Err(v.err("Boolean inputs and outputs are not supported by the generator"));
-        }
-        if causality != Causality::Parameter && ty != Type::Real {
-            return Err(v.err("inputs and outputs must be Real"));
-        }
-        let declared_type = match (ty, v.attr("declaredType")) {
-            (Type::Enumeration, Some(d)) => Some(
-                types.iter().position(|t| t.name == d).ok_or_else(|| v.err(format!("unknown declaredType \"{d}\"")))?,
-            ),
-            (Type::Enumeration, None) => return Err(v.err("an Enumeration needs declaredType")),
-            (_, Some(_)) => return Err(v.err("declaredType is only for Enumeration variables")),
-            (_, None) => None,
-        };
-        let unit = v.attr("unit").map(str::to_string);
-        let display_unit = v.attr("displayUnit").map(str::to_string);
-        if ty != Type::Real && (unit.is_some() || display_unit.is_some() || v.attr("nominal").is_some()) {
-            return Err(v.err("unit, displayUnit and nominal are for Real variables"));
-        }
-        if display_unit.is_some() && unit.is_none() {
-            return Err(v.err("displayUnit needs a unit"));
-        }
-        if let Some(u) = &unit {
-            let dims = parse_unit(u).map_err(|e| v.err(format!("unit \"{u}\": {e}")))?;
-            if dims.factor != 1.0 || dims.offset != 0.0 {
-                return Err(v.err(format!(
-                    "unit \"{u}\" is not coherent SI (factor {}); use SI and a displayUnit",
-                    dims.factor
-                )));
-            }
-            let entry = units.entry(u.clone()).or_insert_with(|| (dims.clone(), BTreeMap::new()));
-            if let Some(d) = &display_unit {
-                let conv = match display_defs.iter().find(|x| &x.unit == u && &x.name == d) {
-                    Some(x) => (x.factor, x.offset),
-                    None => {
-                        let dd = parse_unit(d).map_err(|e| {
-                            v.err(format!("displayUnit \"{d}\": {e} (declare it in <DisplayUnits> as <DisplayUnit unit=\"{u}\" name=\"{d}\" factor=\"...\"/>)"))
-                        })?;
-                        if dd.exponents != dims.exponents {
-                            return Err(
-                                v.err(format!("displayUnit \"{d}\" is not a unit of the same quantity as \"{u}\""))
-                            );
-                        }
-                        // FMI 2.0: value_display = factor * value_unit + offset.
-                        (1.0 / dd.factor, -dd.offset / dd.factor)
+        let entry = units.entry(u.clone()).or_insert_with(|| (dims.clone(), BTreeMap::new()));
+        if let Some(d) = &display_unit {
+            let conv = match display_defs.iter().find(|x| &x.unit == u && &x.name == d) {
+                Some(x) => (x.factor, x.offset),
+                None => {
+                    let dd = parse_unit(d).map_err(|e| {
+                        v.err(format!("displayUnit \"{d}\": {e} (declare it in <DisplayUnits> as <DisplayUnit unit=\"{u}\" name=\"{d}\" factor=\"...\"/>)"))
+                    })?;
+                    if dd.exponents != dims.exponents {
+                        return Err(v.err(format!("displayUnit \"{d}\" is not a unit of the same quantity as \"{u}\"")));
                     }
-                };
-                entry.1.insert(d.clone(), conv);
-            }
-        }
-        let mut start = number(v, "start")?;
-        let mut min = number(v, "min")?;
-        let mut max = number(v, "max")?;
-        let nominal = number(v, "nominal")?;
-        if let Some(n) = nominal {
-            if n <= 0.0 {
-                return Err(v.err("nominal must be positive"));
-            }
-        }
-        if matches!(ty, Type::Integer | Type::Enumeration) {
-            for (k, x) in [("start", start), ("min", min), ("max", max)] {
-                if let Some(x) = x {
-                    if x.fract() != 0.0 || x.abs() > i32::MAX as f64 {
-                        return Err(v.err(format!("{k} must be a 32-bit integer")));
-                    }
+                    // FMI 2.0: value_display = factor * value_unit + offset.
+                    (1.0 / dd.factor, -dd.offset / dd.factor)
                 }
-            }
-        }
-        if ty == Type::Boolean {
-            start = match v.attr("start") {
-                Some("true") | Some("1") => Some(1.0),
-                Some("false") | Some("0") => Some(0.0),
-                None => None,
-                Some(s) => return Err(v.err(format!("start=\"{s}\" is not a Boolean"))),
             };
-            if min.is_some() || max.is_some() {
-                return Err(v.err("a Boolean has no min/max"));
-            }
+            entry.1.insert(d.clone(), conv);
         }
-        if let Some(t) = declared_type {
-            let t = &types[t];
-            if min.is_some() || max.is_some() {
-                return Err(v.err("an Enumeration takes its bounds from its items"));
-            }
-            if let Some(s) = start {
-                if !t.items.iter().any(|i| i.value as f64 == s) {
-                    return Err(v.err(format!("start={s} is no item of {}", t.name)));
+    }
+    Ok((unit, display_unit))
+}
+
+/// Start, min, max and nominal, checked against each other, the type and the causality.
+fn start_and_bounds(
+    v: &Elem,
+    ty: Type,
+    causality: Causality,
+    enumeration: Option<&EnumType>,
+) -> Result<(Option<f64>, Option<f64>, Option<f64>, Option<f64>), String> {
+    let mut start = number(v, "start")?;
+    let mut min = number(v, "min")?;
+    let mut max = number(v, "max")?;
+    let nominal = number(v, "nominal")?;
+    if let Some(n) = nominal {
+        if n <= 0.0 {
+            return Err(v.err("nominal must be positive"));
+        }
+    }
+    if matches!(ty, Type::Integer | Type::Enumeration) {
+        for (k, x) in [("start", start), ("min", min), ("max", max)] {
+            if let Some(x) = x {
+                if x.fract() != 0.0 || x.abs() > i32::MAX as f64 {
+                    return Err(v.err(format!("{k} must be a 32-bit integer")));
                 }
             }
-            min = Some(t.min() as f64);
-            max = Some(t.max() as f64);
         }
-        match causality {
-            Causality::Output => {
-                if start.is_some() {
-                    return Err(v.err("outputs are calculated: no start value"));
-                }
-            }
-            _ => {
-                if start.is_none() {
-                    return Err(v.err(format!("a {} needs a start value", causality.name())));
-                }
-            }
+    }
+    if ty == Type::Boolean {
+        start = match v.attr("start") {
+            Some("true") | Some("1") => Some(1.0),
+            Some("false") | Some("0") => Some(0.0),
+            None => None,
+            Some(s) => return Err(v.err(format!("start=\"{s}\" is not a Boolean"))),
+        };
+        if min.is_some() || max.is_some() {
+            return Err(v.err("a Boolean has no min/max"));
         }
-        if let (Some(lo), Some(hi)) = (min, max) {
-            if lo > hi {
-                return Err(v.err(format!("min={lo} > max={hi}")));
-            }
+    }
+    if let Some(t) = enumeration {
+        if min.is_some() || max.is_some() {
+            return Err(v.err("an Enumeration takes its bounds from its items"));
         }
         if let Some(s) = start {
-            if min.is_some_and(|lo| s < lo) || max.is_some_and(|hi| s > hi) {
-                return Err(v.err(format!("start={s} is outside [{}, {}]", fmt_opt(min), fmt_opt(max))));
+            if !t.items.iter().any(|i| i.value as f64 == s) {
+                return Err(v.err(format!("start={s} is no item of {}", t.name)));
             }
         }
-        let source = v.attr("source").map(str::to_string);
-        if causality == Causality::Parameter && source.as_deref().is_none_or(|s| s.trim().is_empty()) {
-            return Err(v.err("a parameter needs a source (\"Table 1\", \"Eq 5\", \"chosen: why\")"));
-        }
-        let depends_names: Vec<String> =
-            v.attr("dependsOn").unwrap_or_default().split_whitespace().map(str::to_string).collect();
-        if !depends_names.is_empty() && causality != Causality::Output {
-            return Err(v.err("dependsOn is for outputs"));
-        }
-        let description = v.attr("description").unwrap_or_default().to_string();
-        if description.contains(['\n', '\r', '\t']) {
-            return Err(v.err("the description must be one line"));
-        }
-        // Unique over all types (FMI only needs it per base type, but some importers key
-        // variables by value reference alone), increasing in file order.
-        let vr = variables.len() as u32;
-        variables.push(Variable {
-            line: v.line,
-            name,
-            ty,
-            declared_type,
-            causality,
-            variability,
-            unit,
-            display_unit,
-            start,
-            min,
-            max,
-            nominal,
-            description,
-            source,
-            depends_on: Vec::new(),
-            vr,
-            state: None,
-            derivative_of: None,
-        });
-        // Resolved below, once all inputs and states are known.
-        pending_depends.push((variables.len() - 1, depends_names));
+        min = Some(t.min() as f64);
+        max = Some(t.max() as f64);
     }
+    match causality {
+        Causality::Output => {
+            if start.is_some() {
+                return Err(v.err("outputs are calculated: no start value"));
+            }
+        }
+        _ => {
+            if start.is_none() {
+                return Err(v.err(format!("a {} needs a start value", causality.name())));
+            }
+        }
+    }
+    if let (Some(lo), Some(hi)) = (min, max) {
+        if lo > hi {
+            return Err(v.err(format!("min={lo} > max={hi}")));
+        }
+    }
+    if let Some(s) = start {
+        if min.is_some_and(|lo| s < lo) || max.is_some_and(|hi| s > hi) {
+            return Err(v.err(format!("start={s} is outside [{}, {}]", fmt_opt(min), fmt_opt(max))));
+        }
+    }
+    Ok((start, min, max, nominal))
+}
 
-    let states = parse_states(&root, &names, &mut units)?;
-    // Every state element, then every derivative, after the variables.
+/// Every state element, then every derivative, after the variables.
+fn append_states(variables: &mut Vec<Variable>, states: &[StateDecl]) {
     let mut state_index = Vec::new();
     for (d, s) in states.iter().enumerate() {
         for k in 0..s.len() {
@@ -390,12 +474,19 @@ pub(crate) fn parse(text: &str) -> Result<Model, String> {
             i += 1;
         }
     }
+}
 
-    for (i, deps) in pending_depends {
+/// `dependsOn` names resolved to variable indices, sorted, each once.
+fn resolve_dependencies(
+    variables: &mut [Variable],
+    pending: Vec<(usize, Vec<String>)>,
+    states: &[StateDecl],
+) -> Result<(), String> {
+    for (i, deps) in pending {
         let mut resolved = Vec::new();
         for d in &deps {
             let (line, name) = (variables[i].line, &variables[i].name);
-            let found = dependency(d, &variables, &states)
+            let found = dependency(d, variables, states)
                 .map_err(|e| format!("line {line}: \"{name}\": dependsOn names \"{d}\", {e}"))?;
             for j in found {
                 if resolved.contains(&j) {
@@ -407,8 +498,19 @@ pub(crate) fn parse(text: &str) -> Result<Model, String> {
         resolved.sort_unstable();
         variables[i].depends_on = resolved;
     }
+    Ok(())
+}
+
+/// What holds across variables: Rust names unique, components distinct from variables,
+/// every display unit used, an output, the experiment's tolerance as solver.rtol's start.
+fn check_model(
+    variables: &[Variable],
+    units: &UnitTable,
+    display_defs: &[DisplayUnitDef],
+    experiment: &DefaultExperiment,
+) -> Result<(), String> {
     let mut const_names = BTreeSet::new();
-    for v in &variables {
+    for v in variables {
         if !const_names.insert(v.const_name()) {
             return Err(format!(
                 "line {}: \"{}\": its Rust constant vr::{} is taken by another variable",
@@ -426,7 +528,7 @@ pub(crate) fn parse(text: &str) -> Result<Model, String> {
             }
         }
     }
-    for d in &display_defs {
+    for d in display_defs {
         if !units.get(&d.unit).is_some_and(|u| u.1.contains_key(&d.name)) {
             return Err(format!("<DisplayUnit unit=\"{}\" name=\"{}\"> is used by no variable", d.unit, d.name));
         }
@@ -444,17 +546,7 @@ pub(crate) fn parse(text: &str) -> Result<Model, String> {
             ));
         }
     }
-    Ok(Model {
-        name: root.req("modelName")?.to_string(),
-        identifier,
-        version: root.attr("version").unwrap_or("0").to_string(),
-        description: root.attr("description").unwrap_or_default().to_string(),
-        experiment,
-        types,
-        variables,
-        states,
-        units,
-    })
+    Ok(())
 }
 
 /// A state or state derivative variable.

@@ -178,7 +178,6 @@ fn header(r: &mut String, model: &Model, guid: &str) {
         rust_f64(e.tolerance),
         rust_f64(e.step),
     );
-
 }
 
 /// One Rust enum per enumeration type, with conversions from and to its items' values.
@@ -205,7 +204,6 @@ fn enumerations(r: &mut String, model: &Model) {
             values.join(", ")
         );
     }
-
 }
 
 /// `Inputs` and `Outputs`: one field per Real input or output, their value references,
@@ -262,7 +260,6 @@ fn signal_structs(r: &mut String, model: &Model) {
         let _ = writeln!(r, "            _ => None,\n        }}\n    }}\n}}\n");
         signals_impl(r, sname, &names);
     }
-
 }
 
 /// `Parameters`: one struct per component, in order of first appearance.
@@ -303,7 +300,6 @@ fn parameter_structs(r: &mut String, model: &Model) {
         let _ = writeln!(r, "            {c}: {}Parameters::default(),", camel(c));
     }
     let _ = writeln!(r, "        }}\n    }}\n}}\n");
-
 }
 
 /// Parameters by value reference, and the one check of their bounds.
@@ -367,7 +363,6 @@ fn parameter_accessors(r: &mut String, model: &Model) {
          return Err(format!(\"{{}} = {{x}} is not finite\", v.name));\n                }}\n                \
          v.check_bounds(x)?;\n            }}\n        }}\n        Ok(())\n    }}\n}}\n"
     );
-
 }
 
 /// `mod vr`: one constant per variable.
@@ -384,7 +379,6 @@ fn value_references(r: &mut String, model: &Model) {
         );
     }
     let _ = writeln!(r, "}}\n");
-
 }
 
 /// `VARIABLES`: every variable, in ModelVariables order.
