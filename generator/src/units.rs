@@ -137,3 +137,39 @@ pub(crate) fn parse_unit(u: &str) -> Result<Dims, String> {
     }
     Ok(dims)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Exponents in the order of [`BASE`] (kg, m, s, A, K, mol, cd, rad).
+    fn exponents(u: &str) -> [i32; 8] {
+        parse_unit(u).unwrap().exponents
+    }
+
+    #[test]
+    fn derived_units_reduce_to_base_exponents() {
+        assert_eq!(exponents("N.m/A"), [1, 2, -2, -1, 0, 0, 0, 0]);
+        assert_eq!(exponents("m3/s"), [0, 3, -1, 0, 0, 0, 0, 0]);
+        assert_eq!(exponents("Pa"), [1, -1, -2, 0, 0, 0, 0, 0]);
+        assert_eq!(exponents("kg/(m.s)"), [1, -1, -1, 0, 0, 0, 0, 0]);
+        assert_eq!(exponents("rad/s"), [0, 0, -1, 0, 0, 0, 0, 1]);
+    }
+
+    #[test]
+    fn prefixes_and_offsets_are_factors_and_offsets() {
+        let ma = parse_unit("mA").unwrap();
+        assert_eq!((ma.exponents, ma.factor), ([0, 0, 0, 1, 0, 0, 0, 0], 1e-3));
+        let mpa = parse_unit("MPa").unwrap();
+        assert_eq!(mpa.factor, 1e6);
+        assert_eq!(parse_unit("degC").unwrap().offset, 273.15);
+        assert!(parse_unit("degC/s").is_err(), "an offset unit must stand alone");
+    }
+
+    #[test]
+    fn malformed_units_are_refused() {
+        for u in ["", "N m", "furlong", "m/s/s", "kg^x"] {
+            assert!(parse_unit(u).is_err(), "{u:?}");
+        }
+    }
+}

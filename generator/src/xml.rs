@@ -74,7 +74,21 @@ pub(crate) fn real(x: f64) -> String {
 
 pub(crate) fn model_description(model: &Model, guid: &str) -> String {
     let mut x = String::new();
-    let e = &model.experiment;
+    header(&mut x, model, guid);
+    unit_definitions(&mut x, model);
+    type_definitions(&mut x, model);
+    log_categories_and_experiment(&mut x, model);
+    x.push_str("  <ModelVariables>\n");
+    for (i, v) in model.variables.iter().enumerate() {
+        scalar_variable(&mut x, model, i, v);
+    }
+    x.push_str("  </ModelVariables>\n  <ModelStructure>\n    <Outputs>\n");
+    model_structure(&mut x, model);
+    x
+}
+
+/// The root element and the interfaces, with their capability flags.
+fn header(x: &mut String, model: &Model, guid: &str) {
     let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
     let _ = writeln!(
         x,
@@ -93,6 +107,10 @@ pub(crate) fn model_description(model: &Model, guid: &str) -> String {
         r#"  <CoSimulation modelIdentifier="{}" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>"#,
         model.identifier
     );
+}
+
+/// `<UnitDefinitions>`: every unit used, with its display units.
+fn unit_definitions(x: &mut String, model: &Model) {
     x.push_str("  <UnitDefinitions>\n");
     for (name, (dims, displays)) in &model.units {
         let _ = write!(x, "    <Unit name=\"{}\">\n      <BaseUnit", esc(name));
@@ -112,6 +130,10 @@ pub(crate) fn model_description(model: &Model, guid: &str) -> String {
         x.push_str("    </Unit>\n");
     }
     x.push_str("  </UnitDefinitions>\n");
+}
+
+/// `<TypeDefinitions>`: the enumerations.
+fn type_definitions(x: &mut String, model: &Model) {
     if !model.types.is_empty() {
         x.push_str("  <TypeDefinitions>\n");
         for t in &model.types {
@@ -134,6 +156,11 @@ pub(crate) fn model_description(model: &Model, guid: &str) -> String {
         }
         x.push_str("  </TypeDefinitions>\n");
     }
+}
+
+/// `<LogCategories>` and `<DefaultExperiment>`.
+fn log_categories_and_experiment(x: &mut String, model: &Model) {
+    let e = &model.experiment;
     x.push_str("  <LogCategories>\n");
     for (name, description) in LOG_CATEGORIES {
         let _ = writeln!(x, "    <Category name=\"{name}\" description=\"{}\"/>", esc(description));
@@ -147,55 +174,60 @@ pub(crate) fn model_description(model: &Model, guid: &str) -> String {
         real(e.tolerance),
         real(e.step)
     );
-    x.push_str("  <ModelVariables>\n");
-    for (i, v) in model.variables.iter().enumerate() {
-        let _ = writeln!(x, "    <!-- index {} -->", i + 1);
-        let _ = write!(x, "    <ScalarVariable name=\"{}\" valueReference=\"{}\"", esc(&v.name), v.vr);
-        if !v.description.is_empty() {
-            let _ = write!(x, " description=\"{}\"", esc(&v.description));
-        }
-        let _ = write!(x, " causality=\"{}\" variability=\"{}\"", v.causality.name(), v.variability);
-        if v.causality == Causality::Local {
-            // The initial state is the equilibrium at the inputs and parameters.
-            x.push_str(" initial=\"calculated\"");
-        }
-        x.push_str(">\n");
-        let _ = write!(x, "      <{}", v.ty.name());
-        if let Some(t) = v.declared_type {
-            let _ = write!(x, " declaredType=\"{}\"", esc(&model.types[t].name));
-        }
-        if let Some(u) = &v.unit {
-            let _ = write!(x, " unit=\"{}\"", esc(u));
-        }
-        if let Some(u) = &v.display_unit {
-            let _ = write!(x, " displayUnit=\"{}\"", esc(u));
-        }
-        let int = |x: f64| format!("{}", x as i64);
-        let num = |x: f64| if v.ty == Type::Real { real(x) } else { int(x) };
-        if v.declared_type.is_none() {
-            if let Some(m) = v.min {
-                let _ = write!(x, " min=\"{}\"", num(m));
-            }
-            if let Some(m) = v.max {
-                let _ = write!(x, " max=\"{}\"", num(m));
-            }
-        }
-        if let Some(n) = v.nominal {
-            let _ = write!(x, " nominal=\"{}\"", real(n));
-        }
-        if let Some(state) = v.derivative_of {
-            let _ = write!(x, " derivative=\"{}\"", state + 1);
-        }
-        if let Some(s) = v.start {
-            let s = match v.ty {
-                Type::Boolean => (if s != 0.0 { "true" } else { "false" }).to_string(),
-                _ => num(s),
-            };
-            let _ = write!(x, " start=\"{s}\"");
-        }
-        x.push_str("/>\n    </ScalarVariable>\n");
+}
+
+/// One `<ScalarVariable>`, `i` its position in ModelVariables.
+fn scalar_variable(x: &mut String, model: &Model, i: usize, v: &Variable) {
+    let _ = writeln!(x, "    <!-- index {} -->", i + 1);
+    let _ = write!(x, "    <ScalarVariable name=\"{}\" valueReference=\"{}\"", esc(&v.name), v.vr);
+    if !v.description.is_empty() {
+        let _ = write!(x, " description=\"{}\"", esc(&v.description));
     }
-    x.push_str("  </ModelVariables>\n  <ModelStructure>\n    <Outputs>\n");
+    let _ = write!(x, " causality=\"{}\" variability=\"{}\"", v.causality.name(), v.variability);
+    if v.causality == Causality::Local {
+        // The initial state is the equilibrium at the inputs and parameters.
+        x.push_str(" initial=\"calculated\"");
+    }
+    x.push_str(">\n");
+    let _ = write!(x, "      <{}", v.ty.name());
+    if let Some(t) = v.declared_type {
+        let _ = write!(x, " declaredType=\"{}\"", esc(&model.types[t].name));
+    }
+    if let Some(u) = &v.unit {
+        let _ = write!(x, " unit=\"{}\"", esc(u));
+    }
+    if let Some(u) = &v.display_unit {
+        let _ = write!(x, " displayUnit=\"{}\"", esc(u));
+    }
+    let int = |x: f64| format!("{}", x as i64);
+    let num = |x: f64| if v.ty == Type::Real { real(x) } else { int(x) };
+    if v.declared_type.is_none() {
+        if let Some(m) = v.min {
+            let _ = write!(x, " min=\"{}\"", num(m));
+        }
+        if let Some(m) = v.max {
+            let _ = write!(x, " max=\"{}\"", num(m));
+        }
+    }
+    if let Some(n) = v.nominal {
+        let _ = write!(x, " nominal=\"{}\"", real(n));
+    }
+    if let Some(state) = v.derivative_of {
+        let _ = write!(x, " derivative=\"{}\"", state + 1);
+    }
+    if let Some(s) = v.start {
+        let s = match v.ty {
+            Type::Boolean => (if s != 0.0 { "true" } else { "false" }).to_string(),
+            _ => num(s),
+        };
+        let _ = write!(x, " start=\"{s}\"");
+    }
+    x.push_str("/>\n    </ScalarVariable>\n");
+}
+
+/// `<ModelStructure>` after `<Outputs>` is opened: outputs with their dependencies,
+/// derivatives, initial unknowns.
+fn model_structure(x: &mut String, model: &Model) {
     let outputs: Vec<usize> =
         (0..model.variables.len()).filter(|&i| model.variables[i].causality == Causality::Output).collect();
     for &i in &outputs {
@@ -229,7 +261,6 @@ pub(crate) fn model_description(model: &Model, guid: &str) -> String {
         let _ = writeln!(x, "      <Unknown index=\"{}\"/>", i + 1);
     }
     x.push_str("    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n");
-    x
 }
 
 /// Must match the categories the FMI layer logs under (`crate::fmi::logger::Category`).
@@ -249,6 +280,20 @@ pub(crate) const LOG_CATEGORIES: [(&str, &str); 7] = [
 
 pub(crate) fn documentation(model: &Model, guid: &str) -> String {
     let mut h = String::new();
+    documentation_intro(&mut h, model, guid);
+    variable_tables(&mut h, model);
+    state_table(&mut h, model);
+    enumeration_tables(&mut h, model);
+    h.push_str("<h2>Log categories</h2>\n<ul>\n");
+    for (name, description) in LOG_CATEGORIES {
+        let _ = writeln!(h, "<li><code>{name}</code>: {}</li>", esc(description));
+    }
+    h.push_str("</ul>\n<p>Messages of calls that return fmi2Warning, fmi2Discard, fmi2Error or fmi2Fatal are always logged.</p>\n</body>\n</html>\n");
+    h
+}
+
+/// The page's head and what the FMU does in each interface.
+fn documentation_intro(h: &mut String, model: &Model, guid: &str) {
     let e = &model.experiment;
     let _ = write!(
         h,
@@ -268,8 +313,8 @@ code {{ font-family: monospace; }}
 <body>
 <h1>{name}</h1>
 <p>{description}</p>
-<p>FMI 2.0 Co-Simulation, model identifier <code>{id}</code>, version {version}, GUID <code>{guid}</code>.</p>
-<p>The FMU integrates its equations internally with an error-controlled stiff integrator
+<p>FMI 2.0 Co-Simulation and Model Exchange, model identifier <code>{id}</code>, version {version}, GUID <code>{guid}</code>.</p>
+<p>Co-simulation: the FMU integrates its equations internally with an error-controlled stiff integrator
 (relative tolerance <code>solver.rtol</code>) to exactly the end of each communication step.
 A tolerance defined in <code>fmi2SetupExperiment</code> sets <code>solver.rtol</code>, unless the
 importer sets <code>solver.rtol</code> with <code>fmi2SetReal</code>, which wins.
@@ -282,6 +327,11 @@ When the integrator fails, <code>fmi2DoStep</code> returns <code>fmi2Discard</co
 instance stays at the last time it reached (<code>fmi2LastSuccessfulTime</code>).
 The FMU state can be saved, restored and serialized; restoring it and repeating the same
 steps reproduces the results bit for bit.</p>
+<p>Model Exchange: the importer integrates the continuous states (below) with its own solver,
+setting them with <code>fmi2SetContinuousStates</code> and reading <code>fmi2GetDerivatives</code>;
+their nominal values come from <code>fmi2GetNominalsOfContinuousStates</code>. Inputs may be
+set in Continuous-Time Mode, tunable parameters in Event Mode. There are no event indicators:
+every non-smooth point of the physics is regularised below the tolerance.</p>
 <p>Default experiment: {start} s to {stop} s, tolerance {tol}, step {step} s.</p>
 "#,
         name = esc(&model.name),
@@ -293,6 +343,10 @@ steps reproduces the results bit for bit.</p>
         tol = real(e.tolerance),
         step = real(e.step),
     );
+}
+
+/// One table each of the inputs, outputs and parameters.
+fn variable_tables(h: &mut String, model: &Model) {
     for (title, causality) in
         [("Inputs", Causality::Input), ("Outputs", Causality::Output), ("Parameters", Causality::Parameter)]
     {
@@ -332,6 +386,10 @@ steps reproduces the results bit for bit.</p>
         }
         h.push_str("</table>\n");
     }
+}
+
+/// The continuous states.
+fn state_table(h: &mut String, model: &Model) {
     if !model.states.is_empty() {
         let count: usize = model.states.iter().map(StateDecl::len).sum();
         let _ = write!(
@@ -342,7 +400,8 @@ steps reproduces the results bit for bit.</p>
              outputs and the state derivatives with respect to the inputs and the states (central differences \
              at the current state and inputs). The line arrays are sized for the largest number of segments; \
              entries beyond <code>brake_line.segments</code> and <code>return_line.segments</code> are inactive: \
-             value 0, derivative 0 and all their partial derivatives 0. States cannot be set.</p>\n\
+             value 0, derivative 0 and all their partial derivatives 0. In co-simulation the states are read only; \
+             in Model Exchange the importer sets them (an inactive entry's value is ignored).</p>\n\
              <table>\n<tr><th>name</th><th>unit</th><th>nominal</th><th>derivative unit</th><th>description</th></tr>\n"
         );
         for s in &model.states {
@@ -358,6 +417,10 @@ steps reproduces the results bit for bit.</p>
         }
         h.push_str("</table>\n");
     }
+}
+
+/// One table per enumeration type.
+fn enumeration_tables(h: &mut String, model: &Model) {
     for t in &model.types {
         let _ = writeln!(
             h,
@@ -376,10 +439,4 @@ steps reproduces the results bit for bit.</p>
         }
         h.push_str("</table>\n");
     }
-    h.push_str("<h2>Log categories</h2>\n<ul>\n");
-    for (name, description) in LOG_CATEGORIES {
-        let _ = writeln!(h, "<li><code>{name}</code>: {}</li>", esc(description));
-    }
-    h.push_str("</ul>\n<p>Messages of calls that return fmi2Warning, fmi2Discard, fmi2Error or fmi2Fatal are always logged.</p>\n</body>\n</html>\n");
-    h
 }
