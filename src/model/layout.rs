@@ -1,6 +1,6 @@
 //! Where each state lives in the state vector.
 
-use crate::interface::StateGroup;
+use crate::interface::{StateGroup, STATES};
 
 /// Indices of the states. The lumped states come first at fixed places; the
 /// lines follow, their length set by the number of segments.
@@ -77,27 +77,30 @@ impl Layout {
         }
     }
 
-    /// Name of state `i`, for messages.
+    /// Name of state `i` as the model description declares it (`spool.x`,
+    /// `brake_line.q[1]`), for messages.
     pub fn name(&self, i: usize) -> String {
-        const LUMPED: [&str; 10] = [
-            "theta",
-            "omega",
-            "p_pilot",
-            "x_spool",
-            "v_spool",
-            "y_piston",
-            "v_piston",
-            "x_relief",
-            "v_relief",
-            "p_control",
-        ];
-        match i {
-            i if i < Self::LUMPED => LUMPED[i].to_string(),
-            i if i < self.brake_q => format!("brake_line.p[{}]", i - self.brake_p),
-            i if i < self.return_p => format!("brake_line.q[{}]", i - self.brake_q),
-            i if i < self.return_q => format!("return_line.p[{}]", i - self.return_p),
-            i if i < self.dim => format!("return_line.q[{}]", i - self.return_q),
-            _ => format!("state {i}"),
-        }
+        STATES
+            .iter()
+            .find(|s| self.index(s.group, s.element) == Some(i))
+            .map_or_else(|| format!("state {i}"), |s| s.name.to_string())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn states_are_named_as_the_model_description_declares_them() {
+        let l = Layout::new(4, 2);
+        assert_eq!(l.name(Layout::X_SPOOL), "spool.x");
+        assert_eq!(l.name(Layout::P_CONTROL), "relief_valve.p_cj");
+        assert_eq!(l.name(l.brake_p), "brake_line.p[0]");
+        assert_eq!(l.name(l.brake_q), "brake_line.q[1]", "segment flows count from 1");
+        assert_eq!(l.name(l.return_q + 1), "return_line.q[2]");
+        assert_eq!(l.name(l.dim), format!("state {}", l.dim));
+        let names: std::collections::BTreeSet<String> = (0..l.dim).map(|i| l.name(i)).collect();
+        assert_eq!(names.len(), l.dim, "every state has its own name");
     }
 }
