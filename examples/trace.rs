@@ -11,83 +11,111 @@
 //!
 //! Example: `cargo run --release --example trace -- tsb 0.04 step 2 0.001 | tail -1`.
 
-use brake_pressure_servo_valve::interface::*;
+use brake_pressure_servo_valve::interface::{Inputs, Outputs, Parameters, ValveType, VARIABLES};
 use brake_pressure_servo_valve::model::Valve;
 use brake_pressure_servo_valve::simulation::Simulation;
+
+const USAGE: &str = "usage: trace tsb|proto AMPLITUDE step|ramp T_END DT [name=value ...]";
+
+/// What the command line asks for.
+struct Run {
+    params: Parameters,
+    amplitude: f64,
+    ramp: bool,
+    t_end: f64,
+    dt: f64,
+}
+
+fn parse_args(args: &[String]) -> Result<Run, String> {
+    let [_, valve, amplitude, signal, t_end, dt, overrides @ ..] = args else { return Err(USAGE.into()) };
+    let number = |s: &str| s.parse::<f64>().map_err(|e| format!("{s}: {e}"));
+    let mut params = Parameters::default();
+    params.valve = match valve.as_str() {
+        "tsb" => ValveType::Tsbpsv,
+        "proto" => ValveType::Prototype,
+        other => return Err(format!("valve {other}: tsb or proto")),
+    };
+    for assignment in overrides {
+        let (name, value) = assignment.split_once('=').ok_or_else(|| format!("{assignment}: name=value"))?;
+        let v = VARIABLES.iter().find(|v| v.name == name).ok_or_else(|| format!("no variable {name}"))?;
+        if name.ends_with("segments") {
+            params.set_integer(v.vr, value.parse().map_err(|e| format!("{value}: {e}"))?)?;
+        } else {
+            params.set_real(v.vr, number(value)?)?;
+        }
+    }
+    let ramp = match signal.as_str() {
+        "step" => false,
+        "ramp" => true,
+        other => return Err(format!("signal {other}: step or ramp")),
+    };
+    Ok(Run { params, amplitude: number(amplitude)?, ramp, t_end: number(t_end)?, dt: number(dt)? })
+}
+
+impl Run {
+    /// The current at time `t`: a step at 0.2 s, or the paper's ramp (1.5 s up, 1.5 s
+    /// hold, 1.5 s down).
+    fn current(&self, t: f64) -> f64 {
+        let shape = match (self.ramp, t) {
+            (false, t) if t < 0.2 => 0.0,
+            (false, _) => 1.0,
+            (true, t) if t < 1.5 => t / 1.5,
+            (true, t) if t < 3.0 => 1.0,
+            (true, t) if t < 4.5 => (4.5 - t) / 1.5,
+            (true, _) => 0.0,
+        };
+        self.amplitude * shape
+    }
+}
+
+fn print_row(t: f64, o: &Outputs) {
+    println!(
+        "{:.4} {:.5} {:.4} {:.4} {:.3} {:.5} {:.4} {:.4}",
+        t,
+        o.p_brake / 1e6,
+        o.p_pilot / 1e6,
+        o.p_return / 1e6,
+        o.x_spool * 1e6,
+        o.p_port_B / 1e6,
+        o.Q_brake * 6e4,
+        o.y_piston * 1e3
+    );
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let mut p = Parameters::default();
-    if args[1] == "proto" {
-        p.valve = ValveType::Prototype;
-    }
-    let amp: f64 = args[2].parse().unwrap();
-    let ramp = args[3] == "ramp";
-    let tend: f64 = args[4].parse().unwrap();
-    let dt: f64 = args[5].parse().unwrap();
-    for kv in &args[6..] {
-        let (k, v) = kv.split_once('=').unwrap();
-        let vi = VARIABLES.iter().find(|x| x.name == k).expect(k);
-        if k.ends_with("segments") {
-            p.set_integer(vi.vr, v.parse().unwrap()).unwrap();
-        } else {
-            p.set_real(vi.vr, v.parse().unwrap()).unwrap();
-        }
-    }
-    let cur = |t: f64| {
-        if ramp {
-            amp * if t < 1.5 {
-                t / 1.5
-            } else if t < 3.0 {
-                1.0
-            } else if t < 4.5 {
-                (4.5 - t) / 1.5
-            } else {
-                0.0
-            }
-        } else if t < 0.2 {
-            0.0
-        } else {
-            amp
-        }
-    };
-    let mut sim = Simulation::<Valve>::new(p).unwrap();
-    sim.initialize(0.0, Inputs { current: cur(0.0), ..Inputs::default() }).unwrap();
-    let n = (tend / dt).round() as usize;
-    let (mut pmax, mut tmax) = (0.0f64, 0.0);
-    let t0 = std::time::Instant::now();
-    for k in 1..=n {
-        let t1 = k as f64 * dt;
-        let ta = t1 - dt;
+    let run = parse_args(&args).unwrap_or_else(|e| {
+        eprintln!("{e}\n{USAGE}");
+        std::process::exit(2)
+    });
+    let mut sim = Simulation::<Valve>::new(run.params.clone()).unwrap_or_else(|e| panic!("parameters: {e}"));
+    sim.initialize(0.0, Inputs { current: run.current(0.0), ..Inputs::default() }).expect("an initial state");
+    let steps = (run.t_end / run.dt).round() as usize;
+    let (mut peak, mut t_peak) = (0.0f64, 0.0);
+    let started = std::time::Instant::now();
+    for k in 1..=steps {
+        let (t_start, t_end) = ((k - 1) as f64 * run.dt, k as f64 * run.dt);
+        // The current follows the signal linearly over each communication step.
+        let slope = (run.current(t_end) - run.current(t_start)) / run.dt;
         sim.set_inputs(
-            Inputs { current: cur(ta), ..Inputs::default() },
-            Inputs { current: (cur(t1) - cur(ta)) / dt, ..Inputs::ZERO },
+            Inputs { current: run.current(t_start), ..Inputs::default() },
+            Inputs { current: slope, ..Inputs::ZERO },
         );
-        sim.advance(t1).unwrap();
+        sim.advance(t_end).unwrap_or_else(|e| panic!("at {t_start} s: {e}"));
         let o = sim.outputs();
-        if o.p_brake > pmax {
-            pmax = o.p_brake;
-            tmax = t1;
+        if o.p_brake > peak {
+            (peak, t_peak) = (o.p_brake, t_end);
         }
-        println!(
-            "{:.4} {:.5} {:.4} {:.4} {:.3} {:.5} {:.4} {:.4}",
-            t1,
-            o.p_brake / 1e6,
-            o.p_pilot / 1e6,
-            o.p_return / 1e6,
-            o.x_spool * 1e6,
-            o.p_port_B / 1e6,
-            o.Q_brake * 6e4,
-            o.y_piston * 1e3
-        );
+        print_row(t_end, &o);
     }
-    let o = sim.outputs();
+    let final_pressure = sim.outputs().p_brake;
     println!(
         "# final {:.5} peak {:.5} at {:.4} overshoot {:.2}% stats {:?} wall {:?}",
-        o.p_brake / 1e6,
-        pmax / 1e6,
-        tmax,
-        (pmax / o.p_brake - 1.0) * 100.0,
+        final_pressure / 1e6,
+        peak / 1e6,
+        t_peak,
+        (peak / final_pressure - 1.0) * 100.0,
         sim.stats(),
-        t0.elapsed()
+        started.elapsed()
     );
 }
