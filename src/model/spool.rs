@@ -58,13 +58,6 @@ pub struct MeteringFlows {
     pub flow_force: f64,
 }
 
-impl MeteringFlows {
-    /// Net load flow into port B, `QL` of Eq 7-8.
-    pub fn load(&self) -> f64 {
-        self.supply_to_brake - self.brake_to_return
-    }
-}
-
 /// Metering flows for spool position `x` (Eq 6-7).
 ///
 /// Eq 7 switches the square-root law between the P1→B edge (`xv > 0`) and the
