@@ -8,7 +8,7 @@ d_stack). The stack's clamp force gives the friction torque n_faces * mu_brake *
 F_clamp; the return springs plus the clamp force push back on the piston (output
 F_reaction, the valve's F_load). Wheel and rotors with inertia J turn on a tyre whose
 longitudinal friction follows Burckhardt's slip curve (surface 1 = dry asphalt, 2 = wet
-asphalt). The aircraft mass share per braked wheel decelerates under tyre force and
+asphalt, 3 = snow, 4 = ice). The aircraft mass share per braked wheel decelerates under tyre force and
 aerodynamic drag. The energies dissipated by the brake, in tyre slip and by drag are
 integrated with the states (RK4 substeps), so an energy balance can be checked.
 """
@@ -16,8 +16,10 @@ import math
 
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
 
-# Burckhardt: mu(s) = c1 (1 - exp(-c2 s)) - c3 s
-BURCKHARDT = {1: (1.2801, 23.99, 0.52), 2: (0.857, 33.822, 0.347)}
+# Burckhardt: mu(s) = c1 (1 - exp(-c2 s)) - c3 s; Burckhardt's sets for dry and wet asphalt,
+# snow and ice, by the runway names of the parameter surface
+BURCKHARDT = {1: (1.2801, 23.99, 0.52), 2: (0.857, 33.822, 0.347), 3: (0.1946, 94.129, 0.0646), 4: (0.05, 306.39, 0.0)}
+SURFACES = {"dry": 1, "wet": 2, "snow": 3, "icy": 4}
 
 
 class Wheel(Fmi2Slave):
@@ -119,25 +121,50 @@ class Wheel(Fmi2Slave):
         domega = (Ft * self.R - Tb) / self.J
         return dv, domega, v, Tb * omega, Ft * (v - omega * self.R), Fd * v, s, Ft, Tb
 
+    def _stage_function(self, Fc):
+        """The right-hand side of the six integrated states for a clamp force held over the
+        step: the arithmetic of _rhs, operation for operation (so the same numbers), with
+        the parameters bound once per step; the substeps spend most of a rollout's time."""
+        v_min, R, m, g, J, omega_eps = self.v_min, self.R, self.m, self.g, self.J, self.omega_eps
+        c1, c2, c3 = BURCKHARDT[int(self.surface)]
+        torque = self.n_faces * self.mu_brake * self.r_mean * Fc
+        drag = 0.5 * self.rho * self.CdA
+        exp, tanh, copysign = math.exp, math.tanh, math.copysign
+
+        def f(v, omega):
+            slip_speed = v - omega * R
+            s = slip_speed / (v if v > v_min else v_min)
+            a = abs(s)
+            Tb = torque * tanh(omega / omega_eps)
+            if v <= 0.0:
+                Ft = Fd = dv = 0.0
+            else:
+                Ft = copysign(c1 * (1.0 - exp(-c2 * a)) - c3 * a, s) * m * g
+                Fd = drag * v * abs(v)
+                dv = -(Ft + Fd) / m
+            return dv, (Ft * R - Tb) / J, v, Tb * omega, Ft * slip_speed, Fd * v
+
+        return f
+
     def do_step(self, current_time, step_size):
         Fc, _ = self._clamp()
         n = max(1, math.ceil(step_size / self.h_max - 1e-9))
         h = step_size / n
-        y = [self.v, self.omega, self.x, self.E_brake, self.E_tyre, self.E_drag]
+        f = self._stage_function(Fc)
+        h2, h6 = 0.5 * h, h / 6.0
+        v, omega, x, Eb, Et, Ed = self.v, self.omega, self.x, self.E_brake, self.E_tyre, self.E_drag
         for _ in range(n):
-            k1 = self._rhs(y[0], y[1], Fc)[:6]
-            y2 = [a + 0.5 * h * b for a, b in zip(y, k1)]
-            k2 = self._rhs(y2[0], y2[1], Fc)[:6]
-            y3 = [a + 0.5 * h * b for a, b in zip(y, k2)]
-            k3 = self._rhs(y3[0], y3[1], Fc)[:6]
-            y4 = [a + h * b for a, b in zip(y, k3)]
-            k4 = self._rhs(y4[0], y4[1], Fc)[:6]
-            y = [a + h / 6.0 * (b + 2 * c + 2 * d + e) for a, b, c, d, e in zip(y, k1, k2, k3, k4)]
-            if y[0] < 0.0:
-                y[0] = 0.0
-            if y[1] < 0.0:
-                y[1] = 0.0
-        self.v, self.omega, self.x, self.E_brake, self.E_tyre, self.E_drag = y
+            a1, b1, c1, d1, e1, f1 = f(v, omega)
+            a2, b2, c2, d2, e2, f2 = f(v + h2 * a1, omega + h2 * b1)
+            a3, b3, c3, d3, e3, f3 = f(v + h2 * a2, omega + h2 * b2)
+            a4, b4, c4, d4, e4, f4 = f(v + h * a3, omega + h * b3)
+            v = max(v + h6 * (a1 + 2 * a2 + 2 * a3 + a4), 0.0)
+            omega = max(omega + h6 * (b1 + 2 * b2 + 2 * b3 + b4), 0.0)
+            x += h6 * (c1 + 2 * c2 + 2 * c3 + c4)
+            Eb += h6 * (d1 + 2 * d2 + 2 * d3 + d4)
+            Et += h6 * (e1 + 2 * e2 + 2 * e3 + e4)
+            Ed += h6 * (f1 + 2 * f2 + 2 * f3 + f4)
+        self.v, self.omega, self.x, self.E_brake, self.E_tyre, self.E_drag = v, omega, x, Eb, Et, Ed
         self._outputs(Fc)
         return True
 

@@ -10,11 +10,13 @@ valve current for the step.
     python cosim/master.py [--surface 2] [--valve 1] [--v0 70] [--t-end 10] [--h 1e-3]
 """
 import argparse
+import functools
 import os
 import shutil
 import subprocess
 import sys
 import tempfile
+import time
 
 import numpy as np
 from fmpy import extract, read_model_description
@@ -58,58 +60,69 @@ def instantiate(path, name):
     return fmu, vr, unzip
 
 
+@functools.lru_cache(maxsize=8)
+def variable_types(path):
+    """Name -> FMI type ("Real", "Integer", "Enumeration", ...) of an FMU's variables."""
+    return {v.name: v.type for v in read_model_description(path).modelVariables}
+
+
+def set_values(fmu, path, vr, values):
+    """Set named parameters or inputs of any Real or Integer-like type (from the model
+    description), e.g. {"solver.max_steps": 100, "spool.W": 2.55e-3}."""
+    types = variable_types(path)
+    reals = {n: v for n, v in values.items() if types[n] == "Real"}
+    ints = {n: v for n, v in values.items() if types[n] != "Real"}
+    if reals:
+        fmu.setReal([vr[n] for n in reals], [float(v) for v in reals.values()])
+    if ints:
+        fmu.setInteger([vr[n] for n in ints], [int(v) for v in ints.values()])
+
+
+VALVE_OUTPUTS = ["p_brake", "y_piston", "v_piston", "Q_brake"]
+WHEEL_OUTPUTS = ["v", "omega", "x", "slip", "wheel_speed", "a_wheel", "F_reaction", "F_reaction_dot",
+                 "F_clamp", "T_brake", "F_tyre", "E_brake", "E_tyre", "E_drag", "E_kin"]
+
+
+def _initialize_valve(V, vv, valve_fmu, valve, p_supply, valve_parameters):
+    V.setupExperiment(startTime=0.0)
+    V.enterInitializationMode()
+    V.setInteger([vv["valve"]], [valve])
+    V.setReal([vv["actuator.Kg"], vv["p_supply"], vv["current"], vv["F_load"]], [0.0, p_supply, 0.0, 500.0])
+    set_values(V, valve_fmu, vv, valve_parameters or {})
+    V.exitInitializationMode()
+
+
+def _initialize_wheel(W, wv, wheel_fmu, v0, surface, wheel_parameters):
+    W.setupExperiment(startTime=0.0)
+    W.enterInitializationMode()
+    W.setReal([wv["v0"]], [v0])
+    W.setInteger([wv["surface"]], [surface])
+    set_values(W, wheel_fmu, wv, wheel_parameters or {})
+    W.exitInitializationMode()
+
+
 def run(h=1e-3, t_end=5.0, v0=70.0, surface=1, valve=1, antiskid=True, wheel_fmu=None,
-        p_supply=15e6, record_every=1, fixed_current=None):
+        p_supply=15e6, record_every=1, fixed_current=None, valve_fmu=None, valve_parameters=None,
+        wheel_parameters=None, antiskid_gains=None, v_stop=0.0, timing=None):
     """Run the rollout; returns a dict of arrays (time, the wheel's and valve's outputs,
-    the current). fixed_current replaces pilot and anti-skid by a constant current."""
+    the current). fixed_current replaces pilot and anti-skid by a constant current.
+    valve_parameters and wheel_parameters set parameters of the two FMUs by name,
+    antiskid_gains those of AntiSkidLaw; the run ends at t_end or once the aircraft speed is
+    at or below v_stop. timing, a dict, gets the seconds spent in the valve's and the wheel's
+    doStep added to "valve" and "wheel"."""
     tmp = None
     if wheel_fmu is None:
         tmp = tempfile.mkdtemp()
         wheel_fmu = build_wheel(tmp)
-    V, vv, uv = instantiate(VALVE_FMU, "valve")
+    valve_fmu = valve_fmu or VALVE_FMU
+    V, vv, uv = instantiate(valve_fmu, "valve")
     W, wv, uw = instantiate(wheel_fmu, "wheel")
     try:
-        V.setupExperiment(startTime=0.0)
-        V.enterInitializationMode()
-        V.setInteger([vv["valve"]], [valve])
-        V.setReal([vv["actuator.Kg"], vv["p_supply"], vv["current"], vv["F_load"]], [0.0, p_supply, 0.0, 500.0])
-        V.exitInitializationMode()
-        W.setupExperiment(startTime=0.0)
-        W.enterInitializationMode()
-        W.setReal([wv["v0"]], [v0])
-        W.setInteger([wv["surface"]], [surface])
-        W.exitInitializationMode()
-
-        vout = ["p_brake", "y_piston", "v_piston", "Q_brake"]
-        wout = ["v", "omega", "x", "slip", "wheel_speed", "a_wheel", "F_reaction", "F_reaction_dot",
-                "F_clamp", "T_brake", "F_tyre", "E_brake", "E_tyre", "E_drag", "E_kin"]
-        vref = [vv[n] for n in vout]
-        wref = [wv[n] for n in wout]
-        ctl = AntiSkid()
-        n = int(round(t_end / h))
-        rows = []
-        y = dict(zip(vout, V.getReal(vref)))
-        w = dict(zip(wout, W.getReal(wref)))
-        t = 0.0
-        for k in range(n + 1):
-            t = k * h
-            i_cmd = ctl(t, h, w["slip"], w["a_wheel"], w["v"]) if antiskid else ctl.pedal(t)
-            if fixed_current is not None:  # open loop, as in the SSP run
-                i_cmd = fixed_current
-            if k % record_every == 0:
-                rows.append([t, i_cmd] + [y[c] for c in vout] + [w[c] for c in wout])
-            if k == n or w["v"] <= 0.0:
-                break
-            W.setReal([wv["p_brake"], wv["y_piston"], wv["v_piston"]], [y["p_brake"], y["y_piston"], y["v_piston"]])
-            W.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-            w = dict(zip(wout, W.getReal(wref)))
-            V.setReal([vv["current"], vv["F_load"]], [i_cmd, w["F_reaction"]])
-            V.setRealInputDerivatives([vv["F_load"]], [1], [w["F_reaction_dot"]])
-            V.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-            y = dict(zip(vout, V.getReal(vref)))
-        names = ["time", "current"] + vout + wout
-        arr = np.array(rows)
-        return {nm: arr[:, j] for j, nm in enumerate(names)}
+        _initialize_valve(V, vv, valve_fmu, valve, p_supply, valve_parameters)
+        _initialize_wheel(W, wv, wheel_fmu, v0, surface, wheel_parameters)
+        ctl = AntiSkid(**(antiskid_gains or {}))
+        loop = _Loop(V, vv, W, wv, timing if timing is not None else {})
+        return loop.run(ctl, h, t_end, antiskid, fixed_current, record_every, v_stop)
     finally:
         for f in (V, W):
             try:
@@ -120,6 +133,48 @@ def run(h=1e-3, t_end=5.0, v0=70.0, surface=1, valve=1, antiskid=True, wheel_fmu
         for d in (uv, uw, tmp):
             if d:
                 shutil.rmtree(d, ignore_errors=True)
+
+
+class _Loop:
+    """The coupled steps of one rollout (Gauss-Seidel, wheel first)."""
+
+    def __init__(self, V, vv, W, wv, timing):
+        self.V, self.vv, self.W, self.wv, self.timing = V, vv, W, wv, timing
+        self.vref = [vv[n] for n in VALVE_OUTPUTS]
+        self.wref = [wv[n] for n in WHEEL_OUTPUTS]
+        self.win = [wv["p_brake"], wv["y_piston"], wv["v_piston"]]
+        self.timing.setdefault("valve", 0.0)
+        self.timing.setdefault("wheel", 0.0)
+
+    def run(self, ctl, h, t_end, antiskid, fixed_current, record_every, v_stop):
+        V, vv, W, timing = self.V, self.vv, self.W, self.timing
+        n = int(round(t_end / h))
+        rows = []
+        y = dict(zip(VALVE_OUTPUTS, V.getReal(self.vref)))
+        w = dict(zip(WHEEL_OUTPUTS, W.getReal(self.wref)))
+        for k in range(n + 1):
+            t = k * h
+            i_cmd = ctl(t, h, w["slip"], w["a_wheel"], w["v"]) if antiskid else ctl.pedal(t)
+            if fixed_current is not None:  # open loop, as in the SSP run
+                i_cmd = fixed_current
+            if k % record_every == 0:
+                rows.append([t, i_cmd] + [y[c] for c in VALVE_OUTPUTS] + [w[c] for c in WHEEL_OUTPUTS])
+            if k == n or w["v"] <= v_stop:
+                break
+            t0 = time.perf_counter()
+            W.setReal(self.win, [y["p_brake"], y["y_piston"], y["v_piston"]])
+            W.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            w = dict(zip(WHEEL_OUTPUTS, W.getReal(self.wref)))
+            t1 = time.perf_counter()
+            V.setReal([vv["current"], vv["F_load"]], [i_cmd, w["F_reaction"]])
+            V.setRealInputDerivatives([vv["F_load"]], [1], [w["F_reaction_dot"]])
+            V.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            y = dict(zip(VALVE_OUTPUTS, V.getReal(self.vref)))
+            timing["wheel"] += t1 - t0
+            timing["valve"] += time.perf_counter() - t1
+        names = ["time", "current"] + VALVE_OUTPUTS + WHEEL_OUTPUTS
+        arr = np.array(rows)
+        return {nm: arr[:, j] for j, nm in enumerate(names)}
 
 
 def main():
