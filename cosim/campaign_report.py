@@ -1,0 +1,79 @@
+"""The campaign's summary (per valve and runway) and its plots, written beside RESULTS.parquet."""
+import os
+
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import pandas as pd  # noqa: E402
+
+
+def beside(out: str, suffix: str) -> str:
+    """RESULTS.parquet -> RESULTS<suffix>."""
+    stem = out[: -len(".parquet")] if out.endswith(".parquet") else out
+    return stem + suffix
+
+
+def summary(rows: pd.DataFrame) -> pd.DataFrame:
+    """Per valve and runway: runs, failures, stop distance mean, min, max, efficiency mean
+    and min, over the runs that finished."""
+    ok = rows[rows["status"] == "ok"]
+    groups = ["valve", "runway"]
+    table = ok.groupby(groups, sort=False).agg(
+        stop_mean=("stop_distance", "mean"), stop_min=("stop_distance", "min"), stop_max=("stop_distance", "max"),
+        efficiency_mean=("antiskid_efficiency", "mean"), efficiency_min=("antiskid_efficiency", "min"))
+    counts = rows.groupby(groups, sort=False).agg(runs=("status", "size"),
+                                                  failed=("status", lambda s: int((s != "ok").sum())))
+    return counts.join(table).reset_index()
+
+
+def time_split(rows: pd.DataFrame) -> dict:
+    """Shares of the runs' wall time spent in the valve FMU, the wheel FMU and the master."""
+    total = rows[["time_valve", "time_wheel", "time_master"]].sum()
+    return {k.removeprefix("time_"): float(v / total.sum()) for k, v in total.items()}
+
+
+def markdown(rows: pd.DataFrame, wall: float, counts: dict) -> str:
+    lines = ["| valve | runway | runs | failed | stop distance mean [m] | min [m] | max [m] "
+             "| efficiency mean | efficiency min |", "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in summary(rows).itertuples():
+        lines.append(f"| {r.valve} | {r.runway} | {r.runs} | {r.failed} | {r.stop_mean:.1f} | {r.stop_min:.1f} "
+                     f"| {r.stop_max:.1f} | {r.efficiency_mean:.3f} | {r.efficiency_min:.3f} |")
+    split = time_split(rows)
+    ran = counts["submitted"]
+    lines += ["", f"{len(rows)} runs ({counts['skipped']} from an earlier command, {ran} now) in {wall:.1f} s of "
+              f"wall time: {ran / wall:.3f} runs/s. Time inside a run: valve FMU {100 * split['valve']:.0f} %, "
+              f"wheel FMU {100 * split['wheel']:.0f} %, master {100 * split['master']:.0f} %."]
+    failed = rows[rows["status"] != "ok"]
+    for r in failed.head(10).itertuples():
+        lines.append(f"- {r.key}: {r.status}")
+    return "\n".join(lines) + "\n"
+
+
+def plot(rows: pd.DataFrame, column: str, label: str, path: str) -> None:
+    """Box plots of `column` per runway (panels) and valve and speed (boxes)."""
+    ok = rows[rows["status"] == "ok"]
+    runways = list(dict.fromkeys(rows["runway"]))
+    fig, axes = plt.subplots(1, len(runways), figsize=(4.2 * len(runways), 3.6), squeeze=False)
+    for ax, runway in zip(axes[0], runways):
+        part = ok[ok["runway"] == runway]
+        groups = [(f"{v}\n{s:g} m/s", g[column].to_numpy()) for (v, s), g in part.groupby(["valve", "speed"])]
+        if groups:
+            ax.boxplot([g for _, g in groups], tick_labels=[n for n, _ in groups])
+        ax.set_title(f"{runway} runway")
+        ax.set_ylabel(label)
+        ax.tick_params(axis="x", labelsize=7)
+        ax.grid(True, axis="y")
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+
+
+def write(rows: pd.DataFrame, out: str, wall: float, counts: dict) -> str:
+    """Writes RESULTS.summary.md and the two plots; returns the summary."""
+    text = markdown(rows, wall, counts)
+    with open(beside(out, ".summary.md"), "w") as f:
+        f.write(text)
+    plot(rows, "stop_distance", "stop distance [m]", beside(out, ".stop_distance.png"))
+    plot(rows, "antiskid_efficiency", "anti-skid efficiency", beside(out, ".efficiency.png"))
+    return text + "\n" + "\n".join(os.path.abspath(beside(out, s)) for s in
+                                   (".summary.md", ".stop_distance.png", ".efficiency.png"))
