@@ -58,16 +58,17 @@ def run_one(run: Run, valve_fmu: str, wheel_fmu: str, valve_items: dict, h: floa
     metrics (NaN when failed), the status and where the run's wall time went."""
     row = dict(key=run.key, valve=run.valve, runway=run.runway, speed=run.speed, mass=run.mass,
                gains=run.gains, sample=run.sample, **run.valve_parameters)
-    timing = {}
+    timing, log = {}, []
     t0 = time.perf_counter()
     try:
-        r = master.run(h=h, t_end=run.t_max, v0=run.speed, surface=SURFACES[run.runway], valve=valve_items[run.valve],
-                       wheel_fmu=wheel_fmu, valve_fmu=valve_fmu, valve_parameters=run.valve_parameters,
+        r = master.run(h=h, t_end=run.t_max, v0=run.speed, surface=SURFACES[run.runway],
+                       valve=valve_items[run.valve], wheel_fmu=wheel_fmu, valve_fmu=valve_fmu, valve_parameters=run.valve_parameters,
                        wheel_parameters={"m": run.mass}, antiskid_gains=run.antiskid_gains, v_stop=v_stop,
-                       timing=timing)
+                       timing=timing, log=log)
         row.update(metrics(r, run, v_stop), status="ok")
     except Exception as e:  # an FMU's error status, a wheel model error, no stop: recorded
-        row.update({m: float("nan") for m in METRICS}, status=f"failed: {type(e).__name__}: {e}")
+        said = "".join(f" ({note})" for note in getattr(e, "__notes__", []))
+        row.update({m: float("nan") for m in METRICS}, status=f"failed: {type(e).__name__}: {e}{said}")
     wall = time.perf_counter() - t0
     valve_s, wheel_s = timing.get("valve", 0.0), timing.get("wheel", 0.0)
     row.update(time_valve=valve_s, time_wheel=wheel_s, time_master=wall - valve_s - wheel_s)

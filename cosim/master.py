@@ -19,8 +19,12 @@ import tempfile
 import time
 
 import numpy as np
-from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
+from ctypes import byref
+
+from fmpy import calloc, extract, free, read_model_description
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                       fmi2CallbackLoggerTYPE)
+from fmpy.logging import addLoggerProxy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from antiskid_law import AntiSkidLaw  # noqa: E402
@@ -50,14 +54,30 @@ def build_antiskid(out_dir):
 AntiSkid = AntiSkidLaw
 
 
-def instantiate(path, name):
+def instantiate(path, name, log=None):
+    """Extract and instantiate an FMU; with a list `log`, its log messages are appended to
+    it ("instance: message") instead of printed."""
     md = read_model_description(path)
     unzip = extract(path)
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier,
                     instanceName=name)
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    fmu.instantiate()
+    fmu.instantiate(callbacks=None if log is None else _collecting_callbacks(log))
     return fmu, vr, unzip
+
+
+def _collecting_callbacks(log):
+    """fmpy's default callbacks with a logger that appends to `log` (fmpy's logger proxy
+    formats the message)."""
+    def logger(env, instance, status, category, message):
+        log.append(f"{instance.decode(errors='replace')}: {message.decode(errors='replace')}")
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    addLoggerProxy(byref(callbacks))
+    return callbacks
 
 
 @functools.lru_cache(maxsize=8)
@@ -103,26 +123,30 @@ def _initialize_wheel(W, wv, wheel_fmu, v0, surface, wheel_parameters):
 
 def run(h=1e-3, t_end=5.0, v0=70.0, surface=1, valve=1, antiskid=True, wheel_fmu=None,
         p_supply=15e6, record_every=1, fixed_current=None, valve_fmu=None, valve_parameters=None,
-        wheel_parameters=None, antiskid_gains=None, v_stop=0.0, timing=None):
+        wheel_parameters=None, antiskid_gains=None, v_stop=0.0, timing=None, log=None):
     """Run the rollout; returns a dict of arrays (time, the wheel's and valve's outputs,
     the current). fixed_current replaces pilot and anti-skid by a constant current.
     valve_parameters and wheel_parameters set parameters of the two FMUs by name,
     antiskid_gains those of AntiSkidLaw; the run ends at t_end or once the aircraft speed is
     at or below v_stop. timing, a dict, gets the seconds spent in the valve's and the wheel's
-    doStep added to "valve" and "wheel"."""
+    doStep added to "valve" and "wheel". log, a list, collects the FMUs' log messages."""
     tmp = None
     if wheel_fmu is None:
         tmp = tempfile.mkdtemp()
         wheel_fmu = build_wheel(tmp)
     valve_fmu = valve_fmu or VALVE_FMU
-    V, vv, uv = instantiate(valve_fmu, "valve")
-    W, wv, uw = instantiate(wheel_fmu, "wheel")
+    V, vv, uv = instantiate(valve_fmu, "valve", log)
+    W, wv, uw = instantiate(wheel_fmu, "wheel", log)
     try:
         _initialize_valve(V, vv, valve_fmu, valve, p_supply, valve_parameters)
         _initialize_wheel(W, wv, wheel_fmu, v0, surface, wheel_parameters)
         ctl = AntiSkid(**(antiskid_gains or {}))
         loop = _Loop(V, vv, W, wv, timing if timing is not None else {})
         return loop.run(ctl, h, t_end, antiskid, fixed_current, record_every, v_stop)
+    except Exception as e:
+        if log:  # what the FMUs said up to the failure, before the clean-up below adds to it
+            e.add_note(" | ".join(log))
+        raise
     finally:
         for f in (V, W):
             try:
