@@ -62,9 +62,9 @@ def run_one(run: Run, valve_fmu: str, wheel_fmu: str, valve_items: dict, h: floa
     t0 = time.perf_counter()
     try:
         r = master.run(h=h, t_end=run.t_max, v0=run.speed, surface=SURFACES[run.runway],
-                       valve=valve_items[run.valve], wheel_fmu=wheel_fmu, valve_fmu=valve_fmu, valve_parameters=run.valve_parameters,
-                       wheel_parameters={"m": run.mass}, antiskid_gains=run.antiskid_gains, v_stop=v_stop,
-                       timing=timing, log=log)
+                       valve=valve_items[run.valve], wheel_fmu=wheel_fmu, valve_fmu=valve_fmu,
+                       valve_parameters=run.valve_parameters, wheel_parameters={"m": run.mass},
+                       antiskid_gains=run.antiskid_gains, v_stop=v_stop, timing=timing, log=log)
         row.update(metrics(r, run, v_stop), status="ok")
     except Exception as e:  # an FMU's error status, a wheel model error, no stop: recorded
         said = "".join(f" ({note})" for note in getattr(e, "__notes__", []))
