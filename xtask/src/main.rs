@@ -13,6 +13,9 @@
 //!   [--targets TARGETS.toml] --out FIT.ssv`: builds the FMU and fits its parameters to rig
 //!   data and step-metric targets (`validation/calibrate.py`, arguments passed through; exits
 //!   with its exit code, 2 for bad input).
+//! - `cargo xtask campaign --spec SPEC.toml --out RESULTS.parquet [--scheduler ADDRESS]
+//!   [--workers N]`: builds the FMU and runs the landing campaign of the spec on Dask
+//!   (`cosim/campaign.py`, arguments passed through; exits with its exit code, 2 for a bad spec).
 //! - `cargo xtask compat`: builds the FMU and the same source with the prototype as its
 //!   default valve (`BPSV_VALVE=prototype`, `target/fmu/prototype/`), writes the
 //!   compatibility folder in the FMI Cross-Check layout,
@@ -42,6 +45,11 @@ const PYTHON_PACKAGES: &[(&str, &str)] = &[
     ("scipy", "scipy"),
     ("matplotlib", "matplotlib"),
     ("pythonfmu", "pythonfmu"),
+    ("dask", "dask"),
+    ("distributed", "distributed"),
+    ("pandas", "pandas"),
+    ("pyarrow", "pyarrow"),
+    ("tqdm", "tqdm"),
 ];
 /// Shared libraries the FMU binary may need: those of every Linux system.
 const ALLOWED_NEEDED: &[&str] =
@@ -57,9 +65,10 @@ fn main() -> ExitCode {
         Some("demo") | Some("validate") => validate(),
         Some("bench") => bench(),
         Some("venv") => venv().map(|v| println!("{}", v.root.display())),
-        Some("calibrate") => return calibrate(&args[1..]),
+        Some("calibrate") => return python_driver(&["validation", "calibrate.py"], &args[1..]),
+        Some("campaign") => return python_driver(&["cosim", "campaign.py"], &args[1..]),
         Some("compat") => compat(),
-        _ => Err("usage: cargo xtask <fmu|demo|validate|bench|test|venv|calibrate|compat>".into()),
+        _ => Err("usage: cargo xtask <fmu|demo|validate|bench|test|venv|calibrate|campaign|compat>".into()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -200,11 +209,12 @@ fn compat() -> Result<()> {
     Ok(())
 }
 
-// --- calibrate ---------------------------------------------------------------------------
+// --- calibrate and campaign -------------------------------------------------------------
 
-/// The FMU, then `validation/calibrate.py --fmu <it> <args>` with the venv's Python, in the
-/// caller's directory (so relative data paths work); its exit code is ours.
-fn calibrate(args: &[String]) -> ExitCode {
+/// The FMU, then `<script> --fmu <it> <args>` with the venv's Python, in the caller's
+/// directory (so relative paths work); its exit code is ours. For `validation/calibrate.py`
+/// and `cosim/campaign.py`.
+fn python_driver(script: &[&str], args: &[String]) -> ExitCode {
     let prepared = venv().and_then(|venv| {
         let fmu = build_fmu_with(&venv.bindgen_env()?)?;
         Ok((venv, fmu))
@@ -216,7 +226,7 @@ fn calibrate(args: &[String]) -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    let script = repo().join("validation").join("calibrate.py");
+    let script = script.iter().fold(repo(), |path, part| path.join(part));
     match Command::new(&venv.python).arg(script).arg("--fmu").arg(&fmu).args(args).status() {
         Ok(status) => ExitCode::from(status.code().map_or(1, |c| u8::try_from(c).unwrap_or(1))),
         Err(e) => {
