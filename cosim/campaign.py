@@ -89,8 +89,8 @@ def run_campaign(spec: Spec, out: str, client, valve_fmu: str, wheel_fmu: str, o
             rows = pd.concat([rows, pd.DataFrame([row])], ignore_index=True)
             write_results(out, rows, spec)
             counts["ok" if row["status"] == "ok" else "failed"] += 1
+            bar.set_postfix(done=counts["ok"], failed=counts["failed"], remaining=total - bar.n - 1, refresh=False)
             bar.update(1)
-            bar.set_postfix(done=counts["ok"], failed=counts["failed"], remaining=total - bar.n)
             if on_row is not None:
                 on_row(row, client)
     finally:

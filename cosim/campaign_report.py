@@ -17,13 +17,26 @@ def summary(rows: pd.DataFrame) -> pd.DataFrame:
     """Per valve and runway: runs, failures, stop distance mean, min, max, efficiency mean
     and min, over the runs that finished."""
     ok = rows[rows["status"] == "ok"]
-    groups = ["valve", "runway"]
+    groups = ["valve", "runway"]  # in the order they first appear
     table = ok.groupby(groups, sort=False).agg(
         stop_mean=("stop_distance", "mean"), stop_min=("stop_distance", "min"), stop_max=("stop_distance", "max"),
         efficiency_mean=("antiskid_efficiency", "mean"), efficiency_min=("antiskid_efficiency", "min"))
     counts = rows.groupby(groups, sort=False).agg(runs=("status", "size"),
                                                   failed=("status", lambda s: int((s != "ok").sum())))
     return counts.join(table).reset_index()
+
+
+def by_speed(rows: pd.DataFrame) -> pd.DataFrame:
+    """Per valve, runway and speed, over the runs that finished: stop distance mean and
+    standard deviation, efficiency mean and min, the largest brake pressure, the mean
+    locked fraction."""
+    ok = rows[rows["status"] == "ok"]
+    table = ok.groupby(["valve", "runway", "speed"], sort=False).agg(
+        runs=("key", "size"), stop_mean=("stop_distance", "mean"), stop_std=("stop_distance", "std"),
+        efficiency_mean=("antiskid_efficiency", "mean"), efficiency_min=("antiskid_efficiency", "min"),
+        p_brake_max=("p_brake_max", "max"), locked=("locked_fraction", "mean")).reset_index()
+    first = {c: {v: k for k, v in enumerate(dict.fromkeys(rows[c]))} for c in ("valve", "runway")}
+    return table.sort_values(["valve", "runway", "speed"], key=lambda c: c.map(first[c.name]) if c.name in first else c)
 
 
 def time_split(rows: pd.DataFrame) -> dict:
@@ -38,10 +51,18 @@ def markdown(rows: pd.DataFrame, wall: float, counts: dict) -> str:
     for r in summary(rows).itertuples():
         lines.append(f"| {r.valve} | {r.runway} | {r.runs} | {r.failed} | {r.stop_mean:.1f} | {r.stop_min:.1f} "
                      f"| {r.stop_max:.1f} | {r.efficiency_mean:.3f} | {r.efficiency_min:.3f} |")
+    lines += ["", "| valve | runway | speed [m/s] | runs ok | stop distance mean [m] | std [m] | efficiency mean "
+              "| efficiency min | p_brake max [MPa] | locked fraction mean |",
+              "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in by_speed(rows).itertuples():
+        lines.append(f"| {r.valve} | {r.runway} | {r.speed:g} | {r.runs} | {r.stop_mean:.1f} | {r.stop_std:.1f} "
+                     f"| {r.efficiency_mean:.3f} | {r.efficiency_min:.3f} | {r.p_brake_max / 1e6:.2f} "
+                     f"| {r.locked:.3f} |")
     split = time_split(rows)
     ran = counts["submitted"]
+    rate = ran / wall if wall > 0 else 0.0
     lines += ["", f"{len(rows)} runs ({counts['skipped']} from an earlier command, {ran} now) in {wall:.1f} s of "
-              f"wall time: {ran / wall:.3f} runs/s. Time inside a run: valve FMU {100 * split['valve']:.0f} %, "
+              f"wall time: {rate:.3f} runs/s. Time inside a run: valve FMU {100 * split['valve']:.0f} %, "
               f"wheel FMU {100 * split['wheel']:.0f} %, master {100 * split['master']:.0f} %."]
     failed = rows[rows["status"] != "ok"]
     for r in failed.head(10).itertuples():
