@@ -101,30 +101,11 @@ class Wheel(Fmi2Slave):
             f, df = 0.0, 0.0
         return f, df
 
-    def _mu(self, s):
-        c1, c2, c3 = BURCKHARDT[int(self.surface)]
-        a = abs(s)
-        return math.copysign(c1 * (1.0 - math.exp(-c2 * a)) - c3 * a, s)
-
-    def _rhs(self, v, omega, Fc):
-        ve = max(v, self.v_min)
-        s = (v - omega * self.R) / ve
-        Ft = self._mu(s) * self.m * self.g
-        Tb = self.n_faces * self.mu_brake * self.r_mean * Fc * math.tanh(omega / self.omega_eps)
-        Fd = 0.5 * self.rho * self.CdA * v * abs(v)
-        if v <= 0.0:
-            # stopped: the aircraft does not roll back
-            dv = 0.0
-            Ft, Fd = 0.0, 0.0
-        else:
-            dv = -(Ft + Fd) / self.m
-        domega = (Ft * self.R - Tb) / self.J
-        return dv, domega, v, Tb * omega, Ft * (v - omega * self.R), Fd * v, s, Ft, Tb
-
     def _stage_function(self, Fc):
-        """The right-hand side of the six integrated states for a clamp force held over the
-        step: the arithmetic of _rhs, operation for operation (so the same numbers), with
-        the parameters bound once per step; the substeps spend most of a rollout's time."""
+        """The right-hand side for a clamp force held over the step, with the parameters
+        bound once (the RK4 substeps spend most of a rollout's time here): f(v, omega) gives
+        the derivatives of v, omega, x, E_brake, E_tyre, E_drag, then the slip, the tyre
+        force and the brake torque."""
         v_min, R, m, g, J, omega_eps = self.v_min, self.R, self.m, self.g, self.J, self.omega_eps
         c1, c2, c3 = BURCKHARDT[int(self.surface)]
         torque = self.n_faces * self.mu_brake * self.r_mean * Fc
@@ -136,13 +117,13 @@ class Wheel(Fmi2Slave):
             s = slip_speed / (v if v > v_min else v_min)
             a = abs(s)
             Tb = torque * tanh(omega / omega_eps)
-            if v <= 0.0:
+            if v <= 0.0:  # stopped: the aircraft does not roll back
                 Ft = Fd = dv = 0.0
             else:
                 Ft = copysign(c1 * (1.0 - exp(-c2 * a)) - c3 * a, s) * m * g
                 Fd = drag * v * abs(v)
                 dv = -(Ft + Fd) / m
-            return dv, (Ft * R - Tb) / J, v, Tb * omega, Ft * slip_speed, Fd * v
+            return dv, (Ft * R - Tb) / J, v, Tb * omega, Ft * slip_speed, Fd * v, s, Ft, Tb
 
         return f
 
@@ -154,10 +135,10 @@ class Wheel(Fmi2Slave):
         h2, h6 = 0.5 * h, h / 6.0
         v, omega, x, Eb, Et, Ed = self.v, self.omega, self.x, self.E_brake, self.E_tyre, self.E_drag
         for _ in range(n):
-            a1, b1, c1, d1, e1, f1 = f(v, omega)
-            a2, b2, c2, d2, e2, f2 = f(v + h2 * a1, omega + h2 * b1)
-            a3, b3, c3, d3, e3, f3 = f(v + h2 * a2, omega + h2 * b2)
-            a4, b4, c4, d4, e4, f4 = f(v + h * a3, omega + h * b3)
+            a1, b1, c1, d1, e1, f1, _, _, _ = f(v, omega)
+            a2, b2, c2, d2, e2, f2, _, _, _ = f(v + h2 * a1, omega + h2 * b1)
+            a3, b3, c3, d3, e3, f3, _, _, _ = f(v + h2 * a2, omega + h2 * b2)
+            a4, b4, c4, d4, e4, f4, _, _, _ = f(v + h * a3, omega + h * b3)
             v = max(v + h6 * (a1 + 2 * a2 + 2 * a3 + a4), 0.0)
             omega = max(omega + h6 * (b1 + 2 * b2 + 2 * b3 + b4), 0.0)
             x += h6 * (c1 + 2 * c2 + 2 * c3 + c4)
@@ -170,7 +151,7 @@ class Wheel(Fmi2Slave):
 
     def _outputs(self, Fc_step):
         Fc, dFc = self._clamp()
-        out = self._rhs(self.v, self.omega, Fc)
+        out = self._stage_function(Fc)(self.v, self.omega)
         self.a_wheel = out[1] * self.R
         self.slip = out[6]
         self.F_tyre = out[7]
