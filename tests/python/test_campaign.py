@@ -98,43 +98,6 @@ def test_cluster_equals_sequential(tmp_path, client, wheel):
     assert (got["antiskid_efficiency"].between(0.5, 0.95)).all()
 
 
-def test_killed_worker_loses_and_duplicates_nothing(tmp_path, wheel):
-    spec = load_spec(write_spec(tmp_path, SMALL.replace("[12.0]", "[20.0]").replace("samples = 2", "samples = 3")),
-                     master.VALVE_FMU)
-    out = str(tmp_path / "r.parquet")
-    killed = []
-
-    def kill_a_busy_worker(row, client):
-        if killed:
-            return
-        busy = {w: keys for w, keys in client.processing().items() if keys}
-        pids = client.run(os.getpid)
-        worker = next(iter(busy))
-        killed.append((pids[worker], busy[worker]))
-        os.kill(pids[worker], signal.SIGKILL)
-
-    c = campaign.connect(None, 2)
-    try:
-        counts = campaign.run_campaign(spec, out, c, master.VALVE_FMU, wheel, on_row=kill_a_busy_worker)
-        pids_after = set(c.run(os.getpid).values())
-    finally:
-        c.close()
-        c.cluster.close()
-    assert killed, "no worker was busy"
-    pid, lost = killed[0]
-    assert pid not in pids_after  # the worker process died (its nanny started another)
-    rows = pd.read_parquet(out)
-    keys = sorted(r.key for r in spec.runs())
-    assert sorted(rows["key"]) == keys  # every run once
-    assert counts["ok"] == len(keys) and (rows["status"] == "ok").all()
-    # the runs the killed worker held were run again elsewhere, to the same numbers
-    prefix = f"rollout-{spec.fingerprint()}-"
-    assert lost and all(k.startswith(prefix) and k[len(prefix):] in keys for k in lost)
-    again = by_key(pd.DataFrame([run_one(r, master.VALVE_FMU, wheel, spec.valve_items, spec.h, spec.v_stop)
-                                 for r in spec.runs() if prefix + r.key in lost]))
-    assert np.array_equal(by_key(rows).loc[again.index, list(METRICS)].to_numpy(), again[list(METRICS)].to_numpy())
-
-
 class Stop(Exception):
     pass
 
@@ -214,3 +177,36 @@ def test_bad_spec_on_the_command_line(tmp_path):
     assert p.returncode == 2
     assert "unknown runway 'gravel'" in p.stderr and path in p.stderr
     assert not out.exists() and not (tmp_path / "r.parquet.fmus").exists()
+
+
+def test_killed_worker_loses_and_duplicates_nothing(tmp_path, client, wheel):
+    """Last in the file: the cluster's nanny replaces the killed worker process."""
+    spec = load_spec(write_spec(tmp_path, SMALL.replace("[12.0]", "[15.0]").replace("samples = 2", "samples = 3")),
+                     master.VALVE_FMU)
+    out = str(tmp_path / "r.parquet")
+    killed = []
+
+    def kill_a_busy_worker(row, c):
+        if killed:
+            return
+        busy = {w: keys for w, keys in c.processing().items() if keys}
+        pids = c.run(os.getpid)
+        worker = next(iter(busy))
+        killed.append((pids[worker], busy[worker]))
+        os.kill(pids[worker], signal.SIGKILL)
+
+    counts = campaign.run_campaign(spec, out, client, master.VALVE_FMU, wheel, on_row=kill_a_busy_worker)
+    pids_after = set(client.run(os.getpid).values())
+    assert killed, "no worker was busy"
+    pid, lost = killed[0]
+    assert pid not in pids_after  # the worker process died (its nanny started another)
+    rows = pd.read_parquet(out)
+    keys = sorted(r.key for r in spec.runs())
+    assert sorted(rows["key"]) == keys  # every run once
+    assert counts["ok"] == len(keys) and (rows["status"] == "ok").all()
+    # the runs the killed worker held were run again elsewhere, to the same numbers
+    prefix = f"rollout-{spec.fingerprint()}-"
+    assert lost and all(k.startswith(prefix) and k[len(prefix):] in keys for k in lost)
+    again = by_key(pd.DataFrame([run_one(r, master.VALVE_FMU, wheel, spec.valve_items, spec.h, spec.v_stop)
+                                 for r in spec.runs() if prefix + r.key in lost]))
+    assert np.array_equal(by_key(rows).loc[again.index, list(METRICS)].to_numpy(), again[list(METRICS)].to_numpy())
