@@ -17,10 +17,9 @@ import subprocess
 import sys
 import tempfile
 import time
-
-import numpy as np
 from ctypes import byref
 
+import numpy as np
 from fmpy import calloc, extract, free, read_model_description
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
                        fmi2CallbackLoggerTYPE)
