@@ -213,7 +213,7 @@ mod tests {
                         dense[i * n + i] += c;
                     }
                     let mut piv = vec![0; n];
-                    lu::factor_real(&mut dense, n, &mut piv).unwrap();
+                    lu::factor(&mut dense, n, &mut piv).unwrap();
                     let weights: Vec<f64> = (0..n).map(|i| nominal[i] + x[i].abs()).collect();
                     if s.factor(&mut vals, &weights, &mut vec![0.0; 2 * n]).is_err() {
                         refused += 1;
@@ -224,7 +224,7 @@ mod tests {
                     let b: Vec<f64> = (0..n).map(|i| nominal[i] * (1.0 + (i as f64 * 0.37).sin()) / h).collect();
                     let (mut xs, mut xd) = (b.clone(), b.clone());
                     s.solve(&vals, &mut xs);
-                    lu::solve_real(&dense, n, &piv, &mut xd);
+                    lu::solve(&dense, n, &piv, &mut xd);
                     // Componentwise backward error max_i |M x - b|_i / (|M| |x| + |b|)_i.
                     let backward = |x: &[f64]| {
                         (0..n)

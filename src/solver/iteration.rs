@@ -93,7 +93,7 @@ impl IterationMatrices {
             for i in 0..n {
                 self.dense_real[i * n + i] += fr;
             }
-            lu::factor_real(&mut self.dense_real, n, &mut self.piv_real).map_err(|_| ())?;
+            lu::factor(&mut self.dense_real, n, &mut self.piv_real).map_err(|_| ())?;
         }
         if self.cplx_dense {
             for (c, j) in self.dense_cplx.iter_mut().zip(jac) {
@@ -102,7 +102,7 @@ impl IterationMatrices {
             for i in 0..n {
                 self.dense_cplx[i * n + i] += fc;
             }
-            lu::factor_complex(&mut self.dense_cplx, n, &mut self.piv_cplx).map_err(|_| ())?;
+            lu::factor(&mut self.dense_cplx, n, &mut self.piv_cplx).map_err(|_| ())?;
         }
         Ok(Factored { dense_fallbacks: fallbacks })
     }
@@ -111,7 +111,7 @@ impl IterationMatrices {
     pub fn solve_real(&self, b: &mut [f64]) {
         match &self.sparse {
             Some(s) if !self.real_dense => s.solve(&self.sp_real, b),
-            _ => lu::solve_real(&self.dense_real, self.n, &self.piv_real, b),
+            _ => lu::solve(&self.dense_real, self.n, &self.piv_real, b),
         }
     }
 
@@ -119,7 +119,7 @@ impl IterationMatrices {
     pub fn solve_complex(&self, b: &mut [Complex<f64>]) {
         match &self.sparse {
             Some(s) if !self.cplx_dense => s.solve(&self.sp_cplx, b),
-            _ => lu::solve_complex(&self.dense_cplx, self.n, &self.piv_cplx, b),
+            _ => lu::solve(&self.dense_cplx, self.n, &self.piv_cplx, b),
         }
     }
 

@@ -1,4 +1,5 @@
-//! In-place dense LU factorisation with partial pivoting, real and complex.
+//! In-place dense LU factorisation with partial pivoting, one code path for real and
+//! complex matrices ([`Scalar`]: `f64` and `Complex<f64>`, as nalgebra's `LU`).
 //!
 //! Matrices are square, stored column-major in a flat slice (`a[i + j * n]` is
 //! row `i`, column `j`), the same layout as [`OdeSystem::jacobian`](super::OdeSystem::jacobian)
@@ -10,12 +11,13 @@
 //!
 //! The algorithm is the unblocked right-looking variant (LAPACK `getf2`): it is
 //! the right choice for the small dense matrices (tens of unknowns) of a lumped
-//! model, where blocking buys nothing.
+//! model, where blocking buys nothing. Pivots are chosen by [`Scalar::modulus`]
+//! (`|re| + |im|` for complex entries).
 
 // Index loops mirror the textbook (and LAPACK) formulation.
 #![allow(clippy::needless_range_loop)]
 
-use nalgebra::Complex;
+pub use super::scalar::Scalar;
 
 /// The matrix is singular to working precision: at elimination step `column`
 /// every candidate pivot was zero or not finite.
@@ -25,16 +27,16 @@ pub struct Singular {
     pub column: usize,
 }
 
-/// Check the shapes shared by the four routines; `false` means "do nothing".
+/// Check the shapes shared by both routines; `false` means "do nothing".
 fn shapes_ok(len: usize, n: usize, piv: usize) -> bool {
     n.checked_mul(n) == Some(len) && piv == n
 }
 
-/// Factor the real `n x n` column-major matrix `a` in place as `P A = L U`.
+/// Factor the `n x n` column-major matrix `a` in place as `P A = L U`.
 ///
-/// Returns [`Singular`] if a pivot is exactly zero or not finite (the content of
-/// `a` is then unspecified), or if the slice lengths do not match `n`.
-pub fn factor_real(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), Singular> {
+/// Returns [`Singular`] if a pivot is exactly zero, or it or its inverse is not finite
+/// (the content of `a` is then unspecified), or if the slice lengths do not match `n`.
+pub fn factor<T: Scalar>(a: &mut [T], n: usize, piv: &mut [usize]) -> Result<(), Singular> {
     if !shapes_ok(a.len(), n, piv.len()) {
         return Err(Singular { column: 0 });
     }
@@ -42,9 +44,9 @@ pub fn factor_real(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), Sin
         // Pivot search in column k, rows k..n.
         let col_k = k * n;
         let mut p = k;
-        let mut pmax = a[col_k + k].abs();
+        let mut pmax = a[col_k + k].modulus();
         for i in (k + 1)..n {
-            let v = a[col_k + i].abs();
+            let v = a[col_k + i].modulus();
             if v > pmax {
                 pmax = v;
                 p = i;
@@ -52,7 +54,7 @@ pub fn factor_real(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), Sin
         }
         piv[k] = p;
         let pivot = a[col_k + p];
-        if pivot == 0.0 || !pivot.is_finite() {
+        if pivot == T::ZERO || !pivot.is_finite() {
             return Err(Singular { column: k });
         }
         if p != k {
@@ -60,7 +62,10 @@ pub fn factor_real(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), Sin
                 a.swap(j * n + k, j * n + p);
             }
         }
-        let inv = 1.0 / pivot;
+        let inv = pivot.inv();
+        if !inv.is_finite() {
+            return Err(Singular { column: k });
+        }
         for i in (k + 1)..n {
             a[col_k + i] *= inv;
         }
@@ -68,9 +73,10 @@ pub fn factor_real(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), Sin
         for j in (k + 1)..n {
             let col_j = j * n;
             let akj = a[col_j + k];
-            if akj != 0.0 {
+            if akj != T::ZERO {
                 for i in (k + 1)..n {
-                    a[col_j + i] -= a[col_k + i] * akj;
+                    let l = a[col_k + i];
+                    a[col_j + i] -= l * akj;
                 }
             }
         }
@@ -78,10 +84,10 @@ pub fn factor_real(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), Sin
     Ok(())
 }
 
-/// Solve `A x = b` in place (`b` becomes `x`) with the factors from [`factor_real`].
+/// Solve `A x = b` in place (`b` becomes `x`) with the factors from [`factor`].
 ///
 /// Does nothing if the slice lengths do not match `n`.
-pub fn solve_real(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
+pub fn solve<T: Scalar>(lu: &[T], n: usize, piv: &[usize], b: &mut [T]) {
     if !shapes_ok(lu.len(), n, piv.len()) || b.len() != n {
         return;
     }
@@ -94,10 +100,11 @@ pub fn solve_real(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
     // Forward substitution with the unit lower triangle, column-oriented.
     for k in 0..n {
         let bk = b[k];
-        if bk != 0.0 {
+        if bk != T::ZERO {
             let col_k = k * n;
             for i in (k + 1)..n {
-                b[i] -= lu[col_k + i] * bk;
+                let l = lu[col_k + i];
+                b[i] -= l * bk;
             }
         }
     }
@@ -106,100 +113,7 @@ pub fn solve_real(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
         let col_k = k * n;
         b[k] /= lu[col_k + k];
         let bk = b[k];
-        if bk != 0.0 {
-            for i in 0..k {
-                b[i] -= lu[col_k + i] * bk;
-            }
-        }
-    }
-}
-
-/// Modulus used for complex pivoting, `|re| + |im|` (as LINPACK's `cabs1`):
-/// as good a pivot criterion as the true modulus and cheaper.
-#[inline]
-fn cabs1(z: Complex<f64>) -> f64 {
-    z.re.abs() + z.im.abs()
-}
-
-/// Factor the complex `n x n` column-major matrix `a` in place as `P A = L U`.
-///
-/// Same conventions and failure modes as [`factor_real`].
-pub fn factor_complex(a: &mut [Complex<f64>], n: usize, piv: &mut [usize]) -> Result<(), Singular> {
-    if !shapes_ok(a.len(), n, piv.len()) {
-        return Err(Singular { column: 0 });
-    }
-    let zero = Complex::new(0.0, 0.0);
-    for k in 0..n {
-        let col_k = k * n;
-        let mut p = k;
-        let mut pmax = cabs1(a[col_k + k]);
-        for i in (k + 1)..n {
-            let v = cabs1(a[col_k + i]);
-            if v > pmax {
-                pmax = v;
-                p = i;
-            }
-        }
-        piv[k] = p;
-        let pivot = a[col_k + p];
-        if pivot == zero || !(pivot.re.is_finite() && pivot.im.is_finite()) {
-            return Err(Singular { column: k });
-        }
-        if p != k {
-            for j in 0..n {
-                a.swap(j * n + k, j * n + p);
-            }
-        }
-        let inv = pivot.inv();
-        if !(inv.re.is_finite() && inv.im.is_finite()) {
-            return Err(Singular { column: k });
-        }
-        for i in (k + 1)..n {
-            a[col_k + i] *= inv;
-        }
-        for j in (k + 1)..n {
-            let col_j = j * n;
-            let akj = a[col_j + k];
-            if akj != zero {
-                for i in (k + 1)..n {
-                    let l = a[col_k + i];
-                    a[col_j + i] -= l * akj;
-                }
-            }
-        }
-    }
-    Ok(())
-}
-
-/// Solve `A x = b` in place with the factors from [`factor_complex`].
-///
-/// Does nothing if the slice lengths do not match `n`.
-pub fn solve_complex(lu: &[Complex<f64>], n: usize, piv: &[usize], b: &mut [Complex<f64>]) {
-    if !shapes_ok(lu.len(), n, piv.len()) || b.len() != n {
-        return;
-    }
-    let zero = Complex::new(0.0, 0.0);
-    for k in 0..n {
-        let p = piv[k];
-        if p != k && p < n {
-            b.swap(k, p);
-        }
-    }
-    for k in 0..n {
-        let bk = b[k];
-        if bk != zero {
-            let col_k = k * n;
-            for i in (k + 1)..n {
-                let l = lu[col_k + i];
-                b[i] -= l * bk;
-            }
-        }
-    }
-    for k in (0..n).rev() {
-        let col_k = k * n;
-        b[k] /= lu[col_k + k];
-        let bk = b[k];
-        if bk != zero {
+        if bk != T::ZERO {
             for i in 0..k {
                 let u = lu[col_k + i];
                 b[i] -= u * bk;
@@ -211,6 +125,7 @@ pub fn solve_complex(lu: &[Complex<f64>], n: usize, piv: &[usize], b: &mut [Comp
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Complex;
 
     /// Deterministic pseudo-random numbers in [-1, 1) (no dependency needed).
     fn lcg(state: &mut u64) -> f64 {
@@ -232,8 +147,8 @@ mod tests {
             }
             let mut lu = a.clone();
             let mut piv = vec![0; n];
-            factor_real(&mut lu, n, &mut piv).unwrap();
-            solve_real(&lu, n, &piv, &mut b);
+            factor(&mut lu, n, &mut piv).unwrap();
+            solve(&lu, n, &piv, &mut b);
             for i in 0..n {
                 assert!((b[i] - x[i]).abs() < 1e-9, "n={n} i={i}: {} vs {}", b[i], x[i]);
             }
@@ -245,9 +160,9 @@ mod tests {
         // Zero leading entry: fails without row exchanges.
         let mut a = vec![0.0, 1.0, 1.0, 0.0]; // [[0, 1], [1, 0]] column-major
         let mut piv = vec![0; 2];
-        factor_real(&mut a, 2, &mut piv).unwrap();
+        factor(&mut a, 2, &mut piv).unwrap();
         let mut b = vec![2.0, 3.0];
-        solve_real(&a, 2, &piv, &mut b);
+        solve(&a, 2, &piv, &mut b);
         assert_eq!(b, vec![3.0, 2.0]);
     }
 
@@ -255,16 +170,16 @@ mod tests {
     fn singular_and_bad_shapes_are_errors() {
         let mut a = vec![1.0, 2.0, 2.0, 4.0];
         let mut piv = vec![0; 2];
-        assert_eq!(factor_real(&mut a, 2, &mut piv), Err(Singular { column: 1 }));
+        assert_eq!(factor(&mut a, 2, &mut piv), Err(Singular { column: 1 }));
         let mut a = vec![f64::NAN; 4];
-        assert!(factor_real(&mut a, 2, &mut piv).is_err());
+        assert!(factor(&mut a, 2, &mut piv).is_err());
         let mut a = vec![1.0; 3];
-        assert!(factor_real(&mut a, 2, &mut piv).is_err());
+        assert!(factor(&mut a, 2, &mut piv).is_err());
         let mut c = vec![Complex::new(0.0, 0.0); 4];
-        assert!(factor_complex(&mut c, 2, &mut piv).is_err());
+        assert!(factor(&mut c, 2, &mut piv).is_err());
         // Mismatched solve is a no-op, not a panic.
         let mut b = vec![1.0; 5];
-        solve_real(&[1.0], 1, &[0], &mut b);
+        solve(&[1.0], 1, &[0], &mut b);
         assert_eq!(b, vec![1.0; 5]);
     }
 
@@ -282,8 +197,8 @@ mod tests {
             }
             let mut lu = a.clone();
             let mut piv = vec![0; n];
-            factor_complex(&mut lu, n, &mut piv).unwrap();
-            solve_complex(&lu, n, &piv, &mut b);
+            factor(&mut lu, n, &mut piv).unwrap();
+            solve(&lu, n, &piv, &mut b);
             for i in 0..n {
                 assert!((b[i] - x[i]).norm() < 1e-9);
             }

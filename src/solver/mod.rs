@@ -100,6 +100,7 @@ mod iteration;
 pub mod lu;
 mod options;
 mod radau5;
+mod scalar;
 pub mod sparse;
 mod statistics;
 pub mod test_problems;

@@ -47,53 +47,14 @@
 // `!(a <= b)` is meant: a NaN growth must fail the test.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use std::collections::HashMap;
-use std::ops::{Mul, Sub};
-
-use nalgebra::Complex;
-
 pub use super::lu::Singular;
+pub use super::scalar::Scalar;
+use std::collections::HashMap;
 
 /// Largest accepted growth `(|L| |U| w)_i / (|A| w)_i` of a factorisation:
 /// a componentwise backward error of at most about `1e6 eps`, 2e-10, far
 /// below what a simplified Newton iteration notices.
 pub const GROWTH_LIMIT: f64 = 1e6;
-
-/// Matrix entry types of the factorisation.
-pub trait Scalar: Copy + Mul<Output = Self> + Sub<Output = Self> {
-    /// Additive identity.
-    const ZERO: Self;
-    /// Modulus used for the pivot test (`|re| + |im|` for complex numbers).
-    fn modulus(self) -> f64;
-    /// Multiplicative inverse.
-    fn recip(self) -> Self;
-}
-
-impl Scalar for f64 {
-    const ZERO: Self = 0.0;
-    #[inline]
-    fn modulus(self) -> f64 {
-        self.abs()
-    }
-    #[inline]
-    fn recip(self) -> Self {
-        1.0 / self
-    }
-}
-
-impl Scalar for Complex<f64> {
-    const ZERO: Self = Complex { re: 0.0, im: 0.0 };
-    #[inline]
-    fn modulus(self) -> f64 {
-        self.re.abs() + self.im.abs()
-    }
-    #[inline]
-    fn recip(self) -> Self {
-        // One division: conj(z) / |z|^2.
-        let r = 1.0 / (self.re * self.re + self.im * self.im);
-        Complex::new(self.re * r, -self.im * r)
-    }
-}
 
 /// The structure of a square sparse matrix and its LU factors, with the
 /// elimination order and every update precomputed.
@@ -523,6 +484,7 @@ impl ColumnGroups {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Complex;
 
     /// Dense reference: y = A x for a matrix given by pattern values.
     fn matvec(n: usize, a: &[(usize, usize, f64)], x: &[f64]) -> Vec<f64> {
