@@ -103,6 +103,9 @@ mod radau5;
 mod scalar;
 pub mod sparse;
 mod statistics;
+// The classic stiff test problems, for the solver's tests, tests/solver_alloc.rs and the
+// benchmark; not part of the FMU (the `test-problems` feature, which the tests enable).
+#[cfg(any(test, feature = "test-problems"))]
 pub mod test_problems;
 
 #[cfg(test)]
