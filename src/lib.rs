@@ -8,8 +8,10 @@
 //! - [`model`]: the valve, rig and return line, one component per module (no FMI in it);
 //! - [`simulation`]: a model, its state, its inputs and the integrator's memory;
 //! - [`fmi`]: the generic FMI 2.0 layer (C ABI, state machine, logging, serialization);
-//! - [`fmu`]: the glue that presents a [`simulation::Simulation`] to the FMI layer.
+//! - [`fmu`]: the glue that presents a [`simulation::Simulation`] to the FMI layer;
+//! - [`codec`]: the byte codec of the serialized state, shared by the solver and the FMI layer.
 
+pub mod codec;
 pub mod fmi;
 pub mod fmu;
 pub mod interface;

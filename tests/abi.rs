@@ -13,6 +13,7 @@ use std::ptr::{null, null_mut};
 use std::sync::Mutex;
 
 use fmi_sys::fmi2 as sys;
+use harness::reseal;
 
 const OK: u32 = sys::fmi2Status_fmi2OK;
 const DISCARD: u32 = sys::fmi2Status_fmi2Discard;
@@ -225,18 +226,6 @@ fn run(inst: &Inst, t: f64, h: f64, n: usize) -> Vec<Vec<u64>> {
             inst.output_bits()
         })
         .collect()
-}
-
-/// Independent FNV-1a 64 for re-sealing deliberately altered serialized states.
-fn fnv1a64(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf29ce484222325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x100000001b3))
-}
-
-fn reseal(mut bytes: Vec<u8>) -> Vec<u8> {
-    let n = bytes.len() - 8;
-    let sum = fnv1a64(&bytes[..n]);
-    bytes[n..].copy_from_slice(&sum.to_le_bytes());
-    bytes
 }
 
 // --- tests -----------------------------------------------------------------------------

@@ -9,24 +9,24 @@
 //! GUID           bytes     the model description's guid (the interface hash)
 //! payload length u64 LE
 //! payload        bytes     the instance's own encoding
-//! checksum       u64 LE    FNV-1a 64 of everything before it
+//! checksum       u32 LE    CRC-32 (IEEE) of everything before it
 //! ```
 //!
-//! [`Reader`] and [`Put`] encode the payload's fields (little endian, fixed width).
+//! The payload's fields are written with [`Put`] and read with [`Reader`], the crate's
+//! one byte codec ([`crate::codec`]).
+
+pub use crate::codec::{Put, Reader};
 
 /// First bytes of every serialized state.
 pub const MAGIC: [u8; 8] = *b"FMI2STAT";
 /// Version of this layout; bump on any change of the framing or of a payload encoding.
-pub const FORMAT_VERSION: u32 = 3;
+/// Version 4: CRC-32 checksum (was FNV-1a 64), the integrator's memory declared field by
+/// field (`solver::Radau5::encode`).
+pub const FORMAT_VERSION: u32 = 4;
 
-/// FNV-1a, 64 bit.
-pub fn fnv1a64(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf29ce484222325;
-    for &b in bytes {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x100000001b3);
-    }
-    h
+/// The frame's checksum: CRC-32, which detects every burst error up to 32 bits.
+pub fn checksum(bytes: &[u8]) -> u32 {
+    crc32fast::hash(bytes)
 }
 
 /// Frames `payload` for the FMU with `guid`.
@@ -38,8 +38,8 @@ pub fn frame(guid: &str, payload: &[u8]) -> Vec<u8> {
     out.extend_from_slice(guid.as_bytes());
     out.put_u64(payload.len() as u64);
     out.extend_from_slice(payload);
-    let sum = fnv1a64(&out);
-    out.put_u64(sum);
+    let sum = checksum(&out);
+    out.put_u32(sum);
     out
 }
 
@@ -52,7 +52,10 @@ pub fn unframe<'a>(bytes: &'a [u8], guid: &str) -> Result<&'a [u8], String> {
     }
     let version = r.u32()?;
     if version != FORMAT_VERSION {
-        return Err(format!("serialized state format version {version}, this FMU reads version {FORMAT_VERSION}"));
+        let written_by = if version < FORMAT_VERSION { " (written by an older build of this FMU)" } else { "" };
+        return Err(format!(
+            "serialized state format version {version}{written_by}, this FMU reads version {FORMAT_VERSION} only"
+        ));
     }
     let guid_len = r.u32()? as usize;
     let their_guid = r.take(guid_len)?;
@@ -60,11 +63,11 @@ pub fn unframe<'a>(bytes: &'a [u8], guid: &str) -> Result<&'a [u8], String> {
     let payload_len = usize::try_from(payload_len).map_err(|_| "payload length too large".to_string())?;
     let payload = r.take(payload_len)?;
     let body = bytes.len() - r.remaining();
-    let sum = r.u64()?;
+    let sum = r.u32()?;
     if r.remaining() != 0 {
         return Err(format!("{} bytes after the end of the serialized state", r.remaining()));
     }
-    if sum != fnv1a64(&bytes[..body]) {
+    if sum != checksum(&bytes[..body]) {
         return Err("serialized state is corrupted (checksum mismatch)".into());
     }
     if their_guid != guid.as_bytes() {
@@ -74,110 +77,6 @@ pub fn unframe<'a>(bytes: &'a [u8], guid: &str) -> Result<&'a [u8], String> {
         ));
     }
     Ok(payload)
-}
-
-/// Appends fixed-width little-endian fields.
-pub trait Put {
-    /// One byte.
-    fn put_u8(&mut self, v: u8);
-    /// u32 LE.
-    fn put_u32(&mut self, v: u32);
-    /// u64 LE.
-    fn put_u64(&mut self, v: u64);
-    /// i32 LE.
-    fn put_i32(&mut self, v: i32);
-    /// f64 as its bits, LE (exact, NaN payloads included).
-    fn put_f64(&mut self, v: f64);
-    /// A length-prefixed (u64) byte string.
-    fn put_bytes(&mut self, v: &[u8]);
-}
-
-impl Put for Vec<u8> {
-    fn put_u8(&mut self, v: u8) {
-        self.push(v);
-    }
-    fn put_u32(&mut self, v: u32) {
-        self.extend_from_slice(&v.to_le_bytes());
-    }
-    fn put_u64(&mut self, v: u64) {
-        self.extend_from_slice(&v.to_le_bytes());
-    }
-    fn put_i32(&mut self, v: i32) {
-        self.extend_from_slice(&v.to_le_bytes());
-    }
-    fn put_f64(&mut self, v: f64) {
-        self.extend_from_slice(&v.to_bits().to_le_bytes());
-    }
-    fn put_bytes(&mut self, v: &[u8]) {
-        self.put_u64(v.len() as u64);
-        self.extend_from_slice(v);
-    }
-}
-
-/// Reads what [`Put`] wrote; every read past the end is an `Err`.
-pub struct Reader<'a> {
-    bytes: &'a [u8],
-    pos: usize,
-}
-
-impl<'a> Reader<'a> {
-    /// Reads `bytes` from the start.
-    pub fn new(bytes: &'a [u8]) -> Self {
-        Reader { bytes, pos: 0 }
-    }
-    /// Bytes not read yet.
-    pub fn remaining(&self) -> usize {
-        self.bytes.len() - self.pos
-    }
-    /// The next `n` bytes.
-    pub fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
-        if n > self.remaining() {
-            return Err(format!(
-                "serialized state is truncated ({} bytes where {n} more were expected)",
-                self.remaining()
-            ));
-        }
-        let s = &self.bytes[self.pos..self.pos + n];
-        self.pos += n;
-        Ok(s)
-    }
-    fn array<const N: usize>(&mut self) -> Result<[u8; N], String> {
-        let mut a = [0u8; N];
-        a.copy_from_slice(self.take(N)?);
-        Ok(a)
-    }
-    /// One byte.
-    pub fn u8(&mut self) -> Result<u8, String> {
-        Ok(self.array::<1>()?[0])
-    }
-    /// u32 LE.
-    pub fn u32(&mut self) -> Result<u32, String> {
-        Ok(u32::from_le_bytes(self.array()?))
-    }
-    /// u64 LE.
-    pub fn u64(&mut self) -> Result<u64, String> {
-        Ok(u64::from_le_bytes(self.array()?))
-    }
-    /// i32 LE.
-    pub fn i32(&mut self) -> Result<i32, String> {
-        Ok(i32::from_le_bytes(self.array()?))
-    }
-    /// f64 from its bits.
-    pub fn f64(&mut self) -> Result<f64, String> {
-        Ok(f64::from_bits(self.u64()?))
-    }
-    /// A length-prefixed byte string.
-    pub fn bytes(&mut self) -> Result<&'a [u8], String> {
-        let n = usize::try_from(self.u64()?).map_err(|_| "length too large".to_string())?;
-        self.take(n)
-    }
-    /// `Err` unless everything was read.
-    pub fn finish(self) -> Result<(), String> {
-        match self.remaining() {
-            0 => Ok(()),
-            n => Err(format!("serialized state has {n} unexpected trailing bytes")),
-        }
-    }
 }
 
 #[cfg(test)]
@@ -218,17 +117,13 @@ mod tests {
     }
 
     #[test]
-    fn reader_reads_what_put_wrote() {
-        let mut v = Vec::new();
-        v.put_u8(7);
-        v.put_i32(-3);
-        v.put_f64(-0.0);
-        v.put_bytes(b"ab");
-        let mut r = Reader::new(&v);
-        assert_eq!(r.u8().unwrap(), 7);
-        assert_eq!(r.i32().unwrap(), -3);
-        assert_eq!(r.f64().unwrap().to_bits(), (-0.0f64).to_bits());
-        assert_eq!(r.bytes().unwrap(), b"ab");
-        r.finish().unwrap();
+    fn the_checksum_is_crc32_and_states_of_the_fnv_format_are_refused_by_name() {
+        // The standard check value of CRC-32 (IEEE 802.3).
+        assert_eq!(checksum(b"123456789"), 0xCBF4_3926);
+        let mut old = frame(GUID, b"x");
+        old[8..12].copy_from_slice(&3u32.to_le_bytes());
+        let message = unframe(&old, GUID).unwrap_err();
+        assert!(message.contains("version 3 (written by an older build of this FMU)"), "{message}");
+        assert!(message.contains("reads version 4 only"), "{message}");
     }
 }

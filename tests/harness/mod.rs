@@ -674,16 +674,15 @@ pub fn allowed(f: F, s: St) -> bool {
 
 // --- the serialized state ------------------------------------------------------------------
 
-/// FNV-1a 64, written independently of the FMU's.
-pub fn fnv1a64(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf29ce484222325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x100000001b3))
-}
+/// Width of the frame's checksum (CRC-32, little endian, at the end).
+pub const CHECKSUM_LEN: usize = 4;
 
-/// `bytes` with a recomputed checksum (for deliberately altered states).
+/// `bytes` with a recomputed checksum (for deliberately altered states), computed with the
+/// `crc32fast` crate rather than the FMU's own code.
 pub fn reseal(mut bytes: Vec<u8>) -> Vec<u8> {
-    if bytes.len() >= 8 {
-        let n = bytes.len() - 8;
-        let sum = fnv1a64(&bytes[..n]);
+    if bytes.len() >= CHECKSUM_LEN {
+        let n = bytes.len() - CHECKSUM_LEN;
+        let sum = crc32fast::hash(&bytes[..n]);
         bytes[n..].copy_from_slice(&sum.to_le_bytes());
     }
     bytes
@@ -703,7 +702,7 @@ pub fn frame(bytes: &[u8]) -> Frame {
     let guid = 16..16 + guid_len;
     let len = u64::from_le_bytes(bytes[guid.end..guid.end + 8].try_into().unwrap()) as usize;
     let payload = guid.end + 8..guid.end + 8 + len;
-    assert_eq!(payload.end + 8, bytes.len());
+    assert_eq!(payload.end + CHECKSUM_LEN, bytes.len());
     Frame { version_at: 8, guid, payload }
 }
 
