@@ -10,9 +10,9 @@
 
 use nalgebra::Complex;
 
-use super::codec::*;
 use super::lu;
 use super::sparse::Symbolic;
+use crate::codec::{Put, Reader};
 
 /// Factors of the real and the complex iteration matrix.
 #[derive(Clone, Debug)]
@@ -136,45 +136,45 @@ impl IterationMatrices {
 
     /// Append the factors in use (not the scratch of the other kind).
     pub fn encode(&self, out: &mut Vec<u8>) {
-        put_bool(out, self.real_dense);
+        out.put_bool(self.real_dense);
         if self.real_dense {
-            put_f64s(out, &self.dense_real);
-            put_indices(out, &self.piv_real);
+            out.put_f64s(&self.dense_real);
+            out.put_indices(&self.piv_real);
         } else {
-            put_f64s(out, &self.sp_real);
+            out.put_f64s(&self.sp_real);
         }
-        put_bool(out, self.cplx_dense);
+        out.put_bool(self.cplx_dense);
         if self.cplx_dense {
-            put_complexes(out, &self.dense_cplx);
-            put_indices(out, &self.piv_cplx);
+            out.put_complexes(&self.dense_cplx);
+            out.put_indices(&self.piv_cplx);
         } else {
-            put_complexes(out, &self.sp_cplx);
+            out.put_complexes(&self.sp_cplx);
         }
     }
 
     /// Read what [`encode`](Self::encode) wrote into storage made by [`new`](Self::new)
     /// for the same dimension and pattern.
-    pub fn decode(&mut self, bytes: &mut &[u8]) -> Result<(), String> {
+    pub fn decode(&mut self, r: &mut Reader<'_>) -> Result<(), String> {
         let n = self.n;
-        self.real_dense = get_bool(bytes, "real factor kind")?;
+        self.real_dense = r.bool()?;
         if !self.real_dense && self.sparse.is_none() {
             return Err("solver state: sparse factor for a system without structure".into());
         }
         if self.real_dense {
-            self.dense_real = get_f64s(bytes, n * n, "real LU")?;
-            self.piv_real = get_indices(bytes, n, n, "real pivots")?;
+            self.dense_real = r.f64s(n * n, "real LU")?;
+            self.piv_real = r.indices(n, n, "real pivots")?;
         } else {
-            self.sp_real = get_f64s(bytes, self.sp_real.len(), "sparse real LU")?;
+            self.sp_real = r.f64s(self.sp_real.len(), "sparse real LU")?;
         }
-        self.cplx_dense = get_bool(bytes, "complex factor kind")?;
+        self.cplx_dense = r.bool()?;
         if !self.cplx_dense && self.sparse.is_none() {
             return Err("solver state: sparse factor for a system without structure".into());
         }
         if self.cplx_dense {
-            self.dense_cplx = get_complexes(bytes, n * n, "complex LU")?;
-            self.piv_cplx = get_indices(bytes, n, n, "complex pivots")?;
+            self.dense_cplx = r.complexes(n * n, "complex LU")?;
+            self.piv_cplx = r.indices(n, n, "complex pivots")?;
         } else {
-            self.sp_cplx = get_complexes(bytes, self.sp_cplx.len(), "sparse complex LU")?;
+            self.sp_cplx = r.complexes(self.sp_cplx.len(), "sparse complex LU")?;
         }
         Ok(())
     }

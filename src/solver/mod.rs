@@ -94,7 +94,6 @@
 //! println!("{:?}", solver.statistics());
 //! ```
 
-mod codec;
 mod error;
 mod iteration;
 pub mod lu;

@@ -1,7 +1,11 @@
 //! Radau IIA of order 5 with step-size control (after Hairer & Wanner's RADAU5).
 //!
 //! See the [module documentation](super) for the method; this file holds the
-//! integrator memory ([`Radau5`]) and the step logic.
+//! integrator ([`Radau5`]: its configuration, its memory, its public calls) and the loop
+//! over steps. Its parts: `memory.rs` (the evolving memory, each field declared once, and
+//! its bytes), `newton.rs` (Jacobian, factorization, the simplified Newton iteration as a
+//! function returning a [`NewtonOutcome`](newton::NewtonOutcome), error estimate),
+//! `step.rs` (first step size, one step attempt, accept and reject).
 
 // NaN-aware tests such as `!(h > 0.0)` are intended (NaN must fail them), and
 // the coefficients are written with all the digits of their source.
@@ -9,16 +13,16 @@
 
 use nalgebra::Complex;
 
-use super::codec::*;
 use super::error::SolverError;
 use super::iteration::IterationMatrices;
 use super::options::Options;
 use super::sparse::ColumnGroups;
 use super::statistics::Statistics;
 use super::OdeSystem;
+use crate::codec::{Codec, Put, Reader};
+use memory::{AcceptedStep, Cached, Control, Linearization, Memory};
+use newton::NewtonOutcome;
 
-// Radau5's methods, by part: the linear algebra and Newton iteration, the step, the
-// memory's bytes.
 mod memory;
 mod newton;
 mod step;
@@ -110,18 +114,6 @@ impl Cause {
     }
 }
 
-/// Failure of the simplified Newton iteration.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum NewtonFailure {
-    /// A stage right-hand side (or the increment) was not finite.
-    NonFinite,
-    /// Contraction factor >= 0.99 or no convergence within NIT iterations.
-    Diverged,
-    /// Converging, but predicted to miss the tolerance within NIT iterations:
-    /// retry with the step scaled by the factor.
-    Slow(f64),
-}
-
 /// Result of one step attempt.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Attempt {
@@ -188,9 +180,10 @@ impl PartialEq for Workspace {
 /// The integrator caches the last point it reached (`t`, `x`, `f(t, x)`). If
 /// the caller hands in a different `t` or `x` (bitwise), the cache is refreshed
 /// and the dense-output prediction dropped; the Jacobian and the step size are
-/// kept. Call [`reset`](Self::reset) after discontinuities, and
-/// [`invalidate_rhs`](Self::invalidate_rhs) when the right-hand side changed
-/// at the same state (an input was set).
+/// kept. Call [`discontinuity`](Self::discontinuity) after the right-hand side
+/// jumps (an input set to a new value), [`invalidate_rhs`](Self::invalidate_rhs)
+/// when it changed smoothly at the same state (new input slopes), and
+/// [`reset`](Self::reset) to start cold (step size, Jacobian and factors forgotten).
 ///
 /// # Jacobian
 ///
@@ -215,57 +208,20 @@ pub struct Radau5 {
     /// Newton stopping tolerance (relative to the weights).
     newton_tol: f64,
 
-    /// Proposed next step size; 0 means "choose automatically".
-    h: f64,
-    /// Last accepted step and error for Gustafsson's predictive controller.
-    h_acc: f64,
-    err_acc: f64,
-    have_pred: bool,
-    /// No step accepted since construction or reset.
-    first: bool,
-    /// The previous attempt was rejected.
-    reject: bool,
-    /// No step accepted since the last `discontinuity`.
-    after_jump: bool,
-    /// The first step accepted after the last discontinuity (0: none yet).
-    h_jump: f64,
-
-    /// Cached current point.
-    have_point: bool,
-    t_cur: f64,
-    x_cur: Vec<f64>,
-    f_cur: Vec<f64>,
-    f_valid: bool,
-
-    /// Jacobian df/dx, column-major.
-    jac: Vec<f64>,
-    /// Evaluated at the cached current point.
-    jac_current: bool,
-    /// Must be re-evaluated before the next step.
-    jac_stale: bool,
-    /// Contraction factor of the last Newton iteration.
-    theta: f64,
-    /// theta / (1 - theta), carried between steps as in RADAU5.
-    faccon: f64,
-
     /// Columns of a finite-difference Jacobian evaluated together (with a
     /// declared structure; derived from the options).
     groups: Option<ColumnGroups>,
     /// `true` at the column-major positions of the declared structure (empty without one).
     pattern_mask: Vec<bool>,
+
+    /// Step-size control, point and linearization status (what `reset` restarts).
+    ctl: Control,
+    /// Cached point, dense output and counters (what `reset` keeps).
+    mem: Memory,
+    /// Jacobian df/dx, column-major (its status: `ctl.linearization`).
+    jac: Vec<f64>,
     /// Factored iteration matrices.
     mats: IterationMatrices,
-    /// Step size the factors belong to.
-    lu_h: f64,
-    lu_valid: bool,
-
-    /// Divided differences of the last step's collocation polynomial (3n),
-    /// relative to the current point, in units of `h_old`.
-    cont: Vec<f64>,
-    h_old: f64,
-    cont_valid: bool,
-
-    stats: Statistics,
     ws: Workspace,
 }
 
@@ -325,33 +281,12 @@ impl Radau5 {
             rtol_int,
             atol_int,
             newton_tol,
-            h,
-            h_acc: 0.0,
-            err_acc: 0.0,
-            have_pred: false,
-            first: true,
-            reject: false,
-            after_jump: false,
-            h_jump: 0.0,
-            have_point: false,
-            t_cur: 0.0,
-            x_cur: vec![0.0; n],
-            f_cur: vec![0.0; n],
-            f_valid: false,
-            jac: vec![0.0; nn],
-            jac_current: false,
-            jac_stale: true,
-            theta: 0.0,
-            faccon: 1.0,
             groups,
             pattern_mask,
+            ctl: Control::start(h),
+            mem: Memory::new(n),
+            jac: vec![0.0; nn],
             mats,
-            lu_h: 0.0,
-            lu_valid: false,
-            cont: vec![0.0; 3 * n],
-            h_old: 0.0,
-            cont_valid: false,
-            stats: Statistics::default(),
             ws: Workspace::new(n),
         })
     }
@@ -384,39 +319,23 @@ impl Radau5 {
 
     /// Cumulative work counters.
     pub fn statistics(&self) -> Statistics {
-        self.stats
+        self.mem.stats
     }
 
     /// Step size the next step will try (0 before the first step after a reset,
     /// when it is still to be chosen).
     pub fn step_size(&self) -> f64 {
-        self.h
+        self.ctl.h
     }
 
     /// Cold restart: forget the step-size history, the Jacobian, the LU factors,
     /// the cached right-hand side and the dense-output prediction. The next
     /// [`advance`](Self::advance) evaluates a fresh Jacobian and chooses a
-    /// first step as at the start. Call this after inputs or states jump.
-    /// Statistics are kept.
+    /// first step as at the start: for an integration that starts again (from
+    /// an initial state); after an input jump [`discontinuity`](Self::discontinuity)
+    /// is enough. Statistics are kept.
     pub fn reset(&mut self) {
-        self.h = self.options.h_init;
-        self.h_acc = 0.0;
-        self.err_acc = 0.0;
-        self.have_pred = false;
-        self.first = true;
-        self.reject = false;
-        self.after_jump = false;
-        self.h_jump = 0.0;
-        self.have_point = false;
-        self.f_valid = false;
-        self.jac_current = false;
-        self.jac_stale = true;
-        self.theta = 0.0;
-        self.faccon = 1.0;
-        self.lu_valid = false;
-        self.lu_h = 0.0;
-        self.cont_valid = false;
-        self.h_old = 0.0;
+        self.ctl = Control::start(self.options.h_init);
     }
 
     /// The right-hand side jumped at the current point (an input was set to a
@@ -428,28 +347,29 @@ impl Radau5 {
     /// step back if the jump needs it. Much cheaper than
     /// [`reset`](Self::reset) for the small jumps of a sampled input.
     pub fn discontinuity(&mut self) {
-        self.f_valid = false;
-        self.have_pred = false;
+        self.invalidate_rhs();
+        self.ctl.predictor = None;
         // Sampled inputs jump alike at every communication point: start with
         // the step that was the first accepted after the previous jump.
-        if self.h_jump > 0.0 {
-            self.h = self.h.min(self.h_jump);
+        if self.ctl.h_after_discontinuity > 0.0 {
+            self.ctl.h = self.ctl.h.min(self.ctl.h_after_discontinuity);
         }
-        self.after_jump = true;
+        self.ctl.after_discontinuity = true;
     }
 
     /// Declare the Jacobian stale: it is re-evaluated (and the iteration
     /// matrices refactorized) before the next step. Step-size history is kept.
     pub fn invalidate_jacobian(&mut self) {
-        self.jac_stale = true;
-        self.lu_valid = false;
+        self.ctl.linearization = Linearization::Stale;
     }
 
     /// Declare the cached right-hand side `f(t, x)` stale (for instance after
     /// an input changed smoothly at a communication point); it is re-evaluated
     /// at the start of the next call. Jacobian and step size are kept.
     pub fn invalidate_rhs(&mut self) {
-        self.f_valid = false;
+        if self.ctl.point == Cached::StateAndRhs {
+            self.ctl.point = Cached::State;
+        }
     }
 
     fn check_args<S: OdeSystem + ?Sized>(&self, sys: &S, t: f64, x: &[f64]) -> Result<(), SolverError> {
@@ -470,24 +390,23 @@ impl Radau5 {
 
     /// Make the cached point equal to `(t, x)` and make sure `f(t, x)` is known.
     fn sync_point<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64, x: &[f64]) -> Result<(), SolverError> {
-        let same = self.have_point
-            && t.to_bits() == self.t_cur.to_bits()
-            && x.iter().zip(&self.x_cur).all(|(a, b)| a.to_bits() == b.to_bits());
+        let same = self.ctl.point != Cached::Nothing
+            && t.to_bits() == self.mem.t.to_bits()
+            && x.iter().zip(&self.mem.x).all(|(a, b)| a.to_bits() == b.to_bits());
         if !same {
-            self.x_cur.copy_from_slice(x);
-            self.t_cur = t;
-            self.have_point = true;
-            self.f_valid = false;
-            self.jac_current = false;
-            self.cont_valid = false;
+            self.mem.x.copy_from_slice(x);
+            self.mem.t = t;
+            self.ctl.point = Cached::State;
+            self.ctl.linearization = self.ctl.linearization.aged();
+            self.ctl.dense_output = None;
         }
-        if !self.f_valid {
-            sys.rhs(t, &self.x_cur, &mut self.f_cur);
-            self.stats.rhs_evaluations += 1;
-            if !all_finite(&self.f_cur) {
+        if self.ctl.point != Cached::StateAndRhs {
+            sys.rhs(t, &self.mem.x, &mut self.mem.f);
+            self.mem.stats.rhs_evaluations += 1;
+            if !all_finite(&self.mem.f) {
                 return Err(SolverError::NonFinite { t });
             }
-            self.f_valid = true;
+            self.ctl.point = Cached::StateAndRhs;
         }
         Ok(())
     }
@@ -548,7 +467,12 @@ impl Radau5 {
     /// Start of the last accepted step (the interval `interpolate` covers is
     /// from here to the current point), if there is one.
     pub fn last_step_start(&self) -> Option<f64> {
-        (self.cont_valid && self.h_old > 0.0).then_some(self.t_cur - self.h_old)
+        self.last_step().map(|h| self.mem.t - h)
+    }
+
+    /// Size of the last accepted step, if its dense output belongs to the current point.
+    fn last_step(&self) -> Option<f64> {
+        self.ctl.dense_output.filter(|&h| h > 0.0)
     }
 
     fn integrate<S: OdeSystem + ?Sized>(
@@ -577,19 +501,19 @@ impl Radau5 {
 
         let mut attempts: u64 = 0;
         let mut consecutive: u32 = 0;
-        while self.t_cur < t_end {
+        while self.mem.t < t_end {
             if attempts >= self.options.max_steps {
-                return Err(SolverError::TooManySteps { t: self.t_cur });
+                return Err(SolverError::TooManySteps { t: self.mem.t });
             }
             attempts += 1;
-            let remaining = t_end - self.t_cur;
-            if self.h <= 0.0 || !self.h.is_finite() {
-                self.h = self.initial_step(sys, remaining);
+            let remaining = t_end - self.mem.t;
+            if self.ctl.h <= 0.0 || !self.ctl.h.is_finite() {
+                self.ctl.h = self.initial_step(sys, remaining);
             }
             // Smallest meaningful step: a few units in the last place of t
             // (and h_min, unless t_end itself is closer).
-            let floor = (4.0 * EPS * self.t_cur.abs()).max(self.options.h_min.min(0.5 * remaining));
-            let h_prop = self.h.min(self.options.h_max).max(floor);
+            let floor = (4.0 * EPS * self.mem.t.abs()).max(self.options.h_min.min(0.5 * remaining));
+            let h_prop = self.ctl.h.min(self.options.h_max).max(floor);
             let (h, landing) = if !land {
                 (h_prop, false)
             } else if h_prop >= remaining {
@@ -601,23 +525,23 @@ impl Radau5 {
             } else {
                 (h_prop, false)
             };
-            let t_new = if landing { t_end } else { self.t_cur + h };
+            let t_new = if landing { t_end } else { self.mem.t + h };
             match self.attempt(sys, h, t_new, h_prop, landing)? {
                 Attempt::Accepted => {
                     consecutive = 0;
-                    x.copy_from_slice(&self.x_cur);
-                    *t = self.t_cur;
+                    x.copy_from_slice(&self.mem.x);
+                    *t = self.mem.t;
                 }
                 Attempt::Rejected(cause) => {
                     consecutive += 1;
-                    let floor = (4.0 * EPS * self.t_cur.abs()).max(self.options.h_min.min(0.5 * remaining));
-                    if !(self.h >= floor && self.h > 0.0) || consecutive > MAX_CONSECUTIVE_REJECTIONS {
-                        return Err(cause.to_error(self.t_cur, self.h));
+                    let floor = (4.0 * EPS * self.mem.t.abs()).max(self.options.h_min.min(0.5 * remaining));
+                    if !(self.ctl.h >= floor && self.ctl.h > 0.0) || consecutive > MAX_CONSECUTIVE_REJECTIONS {
+                        return Err(cause.to_error(self.mem.t, self.ctl.h));
                     }
                 }
             }
         }
-        *t = if land { t_end } else { self.t_cur };
+        *t = if land { t_end } else { self.mem.t };
         Ok(())
     }
 
@@ -641,29 +565,29 @@ impl Radau5 {
             return Ok(());
         }
         self.sync_point(sys, *t, x)?;
-        let t_new = self.t_cur + h;
+        let t_new = self.mem.t + h;
         loop {
-            if self.jac_stale {
+            if self.ctl.linearization == Linearization::Stale {
                 self.compute_jacobian(sys)?;
             }
             if !self.lu_fits(h) && !self.factorize(h) {
-                return Err(SolverError::NewtonDivergence { t: self.t_cur });
+                return Err(SolverError::NewtonDivergence { t: self.mem.t });
             }
             match self.newton(sys, h, true) {
-                Ok(_) => {
+                NewtonOutcome::Converged { .. } => {
                     if !self.new_point(sys, t_new) {
-                        return Err(SolverError::NonFinite { t: self.t_cur });
+                        return Err(SolverError::NonFinite { t: self.mem.t });
                     }
                     self.commit(h, t_new);
-                    x.copy_from_slice(&self.x_cur);
-                    *t = self.t_cur;
+                    x.copy_from_slice(&self.mem.x);
+                    *t = self.mem.t;
                     return Ok(());
                 }
-                Err(_) if !self.jac_current => {
-                    self.jac_stale = true;
+                _ if !matches!(self.ctl.linearization, Linearization::Fresh(_)) => {
+                    self.ctl.linearization = Linearization::Stale;
                 }
-                Err(NewtonFailure::NonFinite) => return Err(SolverError::NonFinite { t: self.t_cur }),
-                Err(_) => return Err(SolverError::NewtonDivergence { t: self.t_cur }),
+                NewtonOutcome::NonFinite => return Err(SolverError::NonFinite { t: self.mem.t }),
+                _ => return Err(SolverError::NewtonDivergence { t: self.mem.t }),
             }
         }
     }
@@ -672,24 +596,23 @@ impl Radau5 {
     /// which must lie in `[t_last - h_last, t_last]`. Returns `false` (and leaves
     /// `out` alone) if there is no such step or `t` is outside it.
     pub fn interpolate(&self, t: f64, out: &mut [f64]) -> bool {
-        if !self.cont_valid || out.len() != self.n || !(self.h_old > 0.0) {
+        let Some(h_old) = self.last_step() else {
+            return false;
+        };
+        if out.len() != self.n {
             return false;
         }
-        let s = (t - self.t_cur) / self.h_old;
+        let s = (t - self.mem.t) / h_old;
         if !(-1.0 - 1e-12..=1e-12).contains(&s) {
             return false;
         }
         let n = self.n;
         for i in 0..n {
-            let (a1, a2, a3) = (self.cont[i], self.cont[n + i], self.cont[2 * n + i]);
-            out[i] = self.x_cur[i] + s * (a1 + (s - C2M1) * (a2 + (s - C1M1) * a3));
+            let (a1, a2, a3) = (self.mem.cont[i], self.mem.cont[n + i], self.mem.cont[2 * n + i]);
+            out[i] = self.mem.x[i] + s * (a1 + (s - C2M1) * (a2 + (s - C1M1) * a3));
         }
         true
     }
-
-    // -----------------------------------------------------------------------
-    // Step internals
-    // -----------------------------------------------------------------------
 }
 
 #[cfg(test)]

@@ -243,8 +243,9 @@ fn decode_rejects_corrupt_input_without_panicking() {
     let mut huge = bytes.clone();
     huge[..8].copy_from_slice(&u64::MAX.to_le_bytes());
     assert!(Radau5::decode(&mut huge.as_slice()).is_err());
-    // Bad flag byte (have_pred comes right after the options and three f64s).
-    let flag_at = 8 + 8 + 3 * 8 + 3 * 8 + 8 + 8 + 1 + 3 * 8;
+    // Bad flag byte (the predictor's comes right after the options and the step size:
+    // dimension, rtol, atol, h_init, h_max, h_min, max_steps, theta_jac, pattern flag, h).
+    let flag_at = 8 + 8 + 3 * 8 + 3 * 8 + 8 + 8 + 1 + 8;
     let mut bad = bytes.clone();
     bad[flag_at] = 7;
     assert!(Radau5::decode(&mut bad.as_slice()).is_err());

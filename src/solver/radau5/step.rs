@@ -8,22 +8,22 @@ impl Radau5 {
     pub(super) fn initial_step<S: OdeSystem + ?Sized>(&mut self, sys: &S, remaining: f64) -> f64 {
         let n = self.n;
         for i in 0..n {
-            self.ws.scale[i] = (self.atol_int[i] + self.rtol_int * self.x_cur[i].abs()).max(f64::MIN_POSITIVE);
+            self.ws.scale[i] = (self.atol_int[i] + self.rtol_int * self.mem.x[i].abs()).max(f64::MIN_POSITIVE);
         }
-        let d0 = rms(&self.x_cur, &self.ws.scale);
-        let d1 = rms(&self.f_cur, &self.ws.scale);
+        let d0 = rms(&self.mem.x, &self.ws.scale);
+        let d1 = rms(&self.mem.f, &self.ws.scale);
         let mut h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
         h0 = h0.min(self.options.h_max).min(remaining);
         for i in 0..n {
-            self.ws.tmp[i] = self.x_cur[i] + h0 * self.f_cur[i];
+            self.ws.tmp[i] = self.mem.x[i] + h0 * self.mem.f[i];
         }
-        sys.rhs(self.t_cur + h0, &self.ws.tmp, &mut self.ws.f_new);
-        self.stats.rhs_evaluations += 1;
+        sys.rhs(self.mem.t + h0, &self.ws.tmp, &mut self.ws.f_new);
+        self.mem.stats.rhs_evaluations += 1;
         if !all_finite(&self.ws.f_new) {
             return h0;
         }
         for i in 0..n {
-            self.ws.err[i] = self.ws.f_new[i] - self.f_cur[i];
+            self.ws.err[i] = self.ws.f_new[i] - self.mem.f[i];
         }
         let d2 = rms(&self.ws.err, &self.ws.scale) / h0;
         let dmax = d1.max(d2);
@@ -40,14 +40,14 @@ impl Radau5 {
     /// `ws.f_new`; `false` if either is not finite.
     pub(super) fn new_point<S: OdeSystem + ?Sized>(&mut self, sys: &S, t_new: f64) -> bool {
         let n = self.n;
-        for ((a, x), z) in self.ws.tmp[..n].iter_mut().zip(&self.x_cur[..n]).zip(&self.ws.z[2][..n]) {
+        for ((a, x), z) in self.ws.tmp[..n].iter_mut().zip(&self.mem.x[..n]).zip(&self.ws.z[2][..n]) {
             *a = x + z;
         }
         if !all_finite(&self.ws.tmp) {
             return false;
         }
         sys.rhs(t_new, &self.ws.tmp, &mut self.ws.f_new);
-        self.stats.rhs_evaluations += 1;
+        self.mem.stats.rhs_evaluations += 1;
         all_finite(&self.ws.f_new)
     }
 
@@ -55,13 +55,13 @@ impl Radau5 {
     /// output of the step.
     pub(super) fn commit(&mut self, h: f64, t_new: f64) {
         let n = self.n;
-        std::mem::swap(&mut self.x_cur, &mut self.ws.tmp);
-        std::mem::swap(&mut self.f_cur, &mut self.ws.f_new);
-        self.t_cur = t_new;
-        self.f_valid = true;
+        std::mem::swap(&mut self.mem.x, &mut self.ws.tmp);
+        std::mem::swap(&mut self.mem.f, &mut self.ws.f_new);
+        self.mem.t = t_new;
+        self.ctl.point = Cached::StateAndRhs;
         let [z1, z2, z3] = &self.ws.z;
         let (z1, z2, z3) = (&z1[..n], &z2[..n], &z3[..n]);
-        let (k1, rest) = self.cont.split_at_mut(n);
+        let (k1, rest) = self.mem.cont.split_at_mut(n);
         let (k2, k3) = rest.split_at_mut(n);
         let k3 = &mut k3[..n];
         for i in 0..n {
@@ -73,34 +73,36 @@ impl Radau5 {
             k2[i] = c2;
             k3[i] = c2 - acont3;
         }
-        self.h_old = h;
-        self.cont_valid = true;
-        self.first = false;
-        if self.after_jump {
-            self.after_jump = false;
-            self.h_jump = h;
+        self.ctl.dense_output = Some(h);
+        self.ctl.before_first_step = false;
+        if self.ctl.after_discontinuity {
+            self.ctl.after_discontinuity = false;
+            self.ctl.h_after_discontinuity = h;
         }
-        self.jac_current = false;
         // Jacobian reuse (RADAU5): keep it while Newton contracts fast.
-        self.jac_stale = self.theta > self.options.theta_jac;
-        self.stats.accepted_steps += 1;
+        self.ctl.linearization = if self.ctl.newton.theta > self.options.theta_jac {
+            Linearization::Stale
+        } else {
+            self.ctl.linearization.aged()
+        };
+        self.mem.stats.accepted_steps += 1;
     }
 
     /// Book-keeping of a rejected attempt: new proposal `h_new`, Jacobian
     /// refresh if the current one is old.
     pub(super) fn rejected(&mut self, h_new: f64, cause: Cause) -> Attempt {
-        self.reject = true;
-        self.h = h_new;
+        self.ctl.after_rejection = true;
+        self.ctl.h = h_new;
         // An old Jacobian is re-evaluated, unless the step failed only the
         // error test after a fast-contracting Newton iteration: then the
         // Jacobian was good enough and only the step size was not (RADAU5
         // re-evaluates in that case too, which costs a Jacobian per rejection
         // when sampled inputs jump at every communication point).
-        let jacobian_fine = cause == Cause::ErrorTest && self.theta <= self.options.theta_jac;
-        if !self.jac_current && !jacobian_fine {
-            self.jac_stale = true;
+        let jacobian_fine = cause == Cause::ErrorTest && self.ctl.newton.theta <= self.options.theta_jac;
+        if matches!(self.ctl.linearization, Linearization::Kept(_)) && !jacobian_fine {
+            self.ctl.linearization = Linearization::Stale;
         }
-        self.stats.rejected_steps += 1;
+        self.mem.stats.rejected_steps += 1;
         Attempt::Rejected(cause)
     }
 
@@ -113,24 +115,20 @@ impl Radau5 {
         h_prop: f64,
         landing: bool,
     ) -> Result<Attempt, SolverError> {
-        if self.jac_stale {
+        if self.ctl.linearization == Linearization::Stale {
             self.compute_jacobian(sys)?;
         }
         if !self.lu_fits(h) && !self.factorize(h) {
             return Ok(self.rejected(0.5 * h, Cause::Newton));
         }
+        let old_jacobian = matches!(self.ctl.linearization, Linearization::Kept(_));
         let newt = match self.newton(sys, h, false) {
-            Ok(k) => k,
-            Err(fail) => {
-                let (h_new, cause) = match fail {
-                    NewtonFailure::Slow(fac) => (fac * h, Cause::Newton),
-                    // An old Jacobian gets one retry at the same step size.
-                    NewtonFailure::Diverged if !self.jac_current => (h, Cause::Newton),
-                    NewtonFailure::Diverged => (0.5 * h, Cause::Newton),
-                    NewtonFailure::NonFinite => (0.5 * h, Cause::NonFinite),
-                };
-                return Ok(self.rejected(h_new, cause));
-            }
+            NewtonOutcome::Converged { iterations } => iterations,
+            NewtonOutcome::TooSlow { step_factor } => return Ok(self.rejected(step_factor * h, Cause::Newton)),
+            // An old Jacobian gets one retry at the same step size.
+            NewtonOutcome::Diverged if old_jacobian => return Ok(self.rejected(h, Cause::Newton)),
+            NewtonOutcome::Diverged => return Ok(self.rejected(0.5 * h, Cause::Newton)),
+            NewtonOutcome::NonFinite => return Ok(self.rejected(0.5 * h, Cause::NonFinite)),
         };
         let err = self.error_estimate(sys, h);
         if err.is_nan() {
@@ -140,29 +138,27 @@ impl Radau5 {
         let mut quot = (err.powf(0.25) / fac).clamp(FACR, FACL);
         let mut h_new = h / quot;
         if err >= 1.0 {
-            let h_new = if self.first { 0.1 * h } else { h_new };
+            let h_new = if self.ctl.before_first_step { 0.1 * h } else { h_new };
             return Ok(self.rejected(h_new, Cause::ErrorTest));
         }
         if !self.new_point(sys, t_new) {
             return Ok(self.rejected(0.5 * h, Cause::NonFinite));
         }
         // Gustafsson's predictive controller.
-        if self.have_pred {
-            let facgus = ((self.h_acc / h) * (err * err / self.err_acc).powf(0.25) / SAFE).clamp(FACR, FACL);
+        if let Some(last) = self.ctl.predictor {
+            let facgus = ((last.h / h) * (err * err / last.err).powf(0.25) / SAFE).clamp(FACR, FACL);
             quot = quot.max(facgus);
             h_new = h / quot;
         }
-        self.h_acc = h;
-        self.err_acc = err.max(1e-2);
-        self.have_pred = true;
+        self.ctl.predictor = Some(AcceptedStep { h, err: err.max(1e-2) });
 
         self.commit(h, t_new);
         h_new = h_new.min(self.options.h_max);
-        if self.reject {
+        if self.ctl.after_rejection {
             h_new = h_new.min(h);
         }
-        self.reject = false;
-        self.h = if landing {
+        self.ctl.after_rejection = false;
+        self.ctl.h = if landing {
             // A step shortened to hit t_end says little about the natural step:
             // keep the earlier proposal unless this step asks for less.
             if h_new >= h {
@@ -172,7 +168,7 @@ impl Radau5 {
             }
         } else {
             let qt = h_new / h;
-            if self.theta <= self.options.theta_jac && (QUOT1..=QUOT2).contains(&qt) {
+            if self.ctl.newton.theta <= self.options.theta_jac && (QUOT1..=QUOT2).contains(&qt) {
                 h
             } else {
                 h_new
@@ -180,7 +176,7 @@ impl Radau5 {
         };
         // A proposal that could grow past the largest float (integrating towards
         // t = f64::MAX) stays finite, so the memory always encodes and decodes.
-        self.h = self.h.min(f64::MAX / 16.0);
+        self.ctl.h = self.ctl.h.min(f64::MAX / 16.0);
         Ok(Attempt::Accepted)
     }
 }
