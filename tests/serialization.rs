@@ -11,6 +11,7 @@ mod harness;
 use std::ffi::c_char;
 use std::ptr::null_mut;
 
+use brake_pressure_servo_valve::fmi::serialize::FORMAT_VERSION;
 use harness::*;
 
 /// A random but valid scenario, left in one of the reachable states (not error).
@@ -268,8 +269,11 @@ fn another_guid_or_format_version_is_refused() {
     other.extend_from_slice(guid);
     other.extend_from_slice(&bytes[f.guid.end..]);
     assert_refused(&inst, &reseal(other), null_mut(), &|| "GUID of another length".into());
-    // Other format versions, checksum recomputed.
-    for version in [0u32, 1, 2, 4, 255, u32::MAX] {
+    // Other format versions (the one before this FMU's: the states of older builds),
+    // checksum recomputed.
+    let current = u32::from_le_bytes(bytes[f.version_at..f.version_at + 4].try_into().unwrap());
+    assert_eq!(current, FORMAT_VERSION);
+    for version in [0u32, 1, current - 1, current + 1, 255, u32::MAX] {
         let mut other = bytes.clone();
         other[f.version_at..f.version_at + 4].copy_from_slice(&version.to_le_bytes());
         assert_refused(&inst, &reseal(other), null_mut(), &|| format!("format version {version}"));
