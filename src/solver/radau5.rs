@@ -238,6 +238,20 @@ fn internal_tolerances(options: &Options) -> (f64, Vec<f64>, f64) {
     (rtol_int, atol_int, newton_tol)
 }
 
+/// The step toward a communication point `remaining` away, for the proposal `h_prop`,
+/// and whether it lands there.
+fn landing_step(h_prop: f64, remaining: f64) -> (f64, bool) {
+    if h_prop >= remaining {
+        (remaining, true)
+    } else if 2.0 * h_prop > remaining {
+        // Two equal steps instead of a long one and a sliver; the
+        // second one reuses the LU factors of the first.
+        (0.5 * remaining, false)
+    } else {
+        (h_prop, false)
+    }
+}
+
 fn all_finite(v: &[f64]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
@@ -510,21 +524,8 @@ impl Radau5 {
             if self.ctl.h <= 0.0 || !self.ctl.h.is_finite() {
                 self.ctl.h = self.initial_step(sys, remaining);
             }
-            // Smallest meaningful step: a few units in the last place of t
-            // (and h_min, unless t_end itself is closer).
-            let floor = (4.0 * EPS * self.mem.t.abs()).max(self.options.h_min.min(0.5 * remaining));
-            let h_prop = self.ctl.h.min(self.options.h_max).max(floor);
-            let (h, landing) = if !land {
-                (h_prop, false)
-            } else if h_prop >= remaining {
-                (remaining, true)
-            } else if 2.0 * h_prop > remaining {
-                // Two equal steps instead of a long one and a sliver; the
-                // second one reuses the LU factors of the first.
-                (0.5 * remaining, false)
-            } else {
-                (h_prop, false)
-            };
+            let h_prop = self.ctl.h.min(self.options.h_max).max(self.smallest_step(remaining));
+            let (h, landing) = if !land { (h_prop, false) } else { landing_step(h_prop, remaining) };
             let t_new = if landing { t_end } else { self.mem.t + h };
             match self.attempt(sys, h, t_new, h_prop, landing)? {
                 Attempt::Accepted => {
@@ -534,7 +535,7 @@ impl Radau5 {
                 }
                 Attempt::Rejected(cause) => {
                     consecutive += 1;
-                    let floor = (4.0 * EPS * self.mem.t.abs()).max(self.options.h_min.min(0.5 * remaining));
+                    let floor = self.smallest_step(remaining);
                     if !(self.ctl.h >= floor && self.ctl.h > 0.0) || consecutive > MAX_CONSECUTIVE_REJECTIONS {
                         return Err(cause.to_error(self.mem.t, self.ctl.h));
                     }
@@ -543,6 +544,12 @@ impl Radau5 {
         }
         *t = if land { t_end } else { self.mem.t };
         Ok(())
+    }
+
+    /// Smallest meaningful step with `remaining` to go: a few units in the last place
+    /// of t (and h_min, unless the end itself is closer).
+    fn smallest_step(&self, remaining: f64) -> f64 {
+        (4.0 * EPS * self.mem.t.abs()).max(self.options.h_min.min(0.5 * remaining))
     }
 
     /// Take one step of exactly `h` without error control (for convergence

@@ -293,14 +293,14 @@ impl Symbolic {
             let u0 = self.upper_ptr[k] as usize;
             let len = l1 - l0;
             for v in &mut vals[n + l0..n + l1] {
-                *v = *v * inv;
+                *v *= inv;
             }
             for a in 0..len {
                 let l = vals[n + l0 + a];
                 for b in 0..len {
                     let u = vals[self.upper[u0 + b] as usize];
                     let t = self.update[upd] as usize;
-                    vals[t] = vals[t] - l * u;
+                    vals[t] -= l * u;
                     upd += 1;
                 }
             }
@@ -349,7 +349,7 @@ impl Symbolic {
             let bp = b[p as usize];
             let end = self.lower_ptr[k + 1] as usize;
             for (&i, &l) in self.lower[a..end].iter().zip(&l_vals[a..end]) {
-                b[i as usize] = b[i as usize] - l * bp;
+                b[i as usize] -= l * bp;
             }
             a = end;
         }
@@ -360,7 +360,7 @@ impl Symbolic {
             b[p] = bp;
             let start = self.ucol_ptr[k] as usize;
             for (&i, &u) in self.ucol[start..end].iter().zip(&u_vals[start..end]) {
-                b[i as usize] = b[i as usize] - u * bp;
+                b[i as usize] -= u * bp;
             }
             end = start;
         }
@@ -385,8 +385,8 @@ impl Symbolic {
             let end = self.lower_ptr[k + 1] as usize;
             for ((&i, &l), &m) in self.lower[start..end].iter().zip(&la[start..end]).zip(&lb[start..end]) {
                 let i = i as usize;
-                a[i] = a[i] - l * ap;
-                b[i] = b[i] - m * bp;
+                a[i] -= l * ap;
+                b[i] -= m * bp;
             }
             start = end;
         }
@@ -399,8 +399,8 @@ impl Symbolic {
             let start = self.ucol_ptr[k] as usize;
             for ((&i, &u), &w) in self.ucol[start..end].iter().zip(&ua[start..end]).zip(&ub[start..end]) {
                 let i = i as usize;
-                a[i] = a[i] - u * ap;
-                b[i] = b[i] - w * bp;
+                a[i] -= u * ap;
+                b[i] -= w * bp;
             }
             end = start;
         }

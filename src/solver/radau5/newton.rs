@@ -43,7 +43,6 @@ impl Radau5 {
     /// Evaluate the Jacobian at the cached point: analytic if the system
     /// provides it, else forward differences (increment: see the type docs).
     pub(super) fn compute_jacobian<S: OdeSystem + ?Sized>(&mut self, sys: &S) -> Result<(), SolverError> {
-        let n = self.n;
         let t = self.mem.t;
         self.mem.stats.jacobian_evaluations += 1;
         self.jac.iter_mut().for_each(|v| *v = 0.0);
@@ -59,71 +58,90 @@ impl Radau5 {
             if !all_finite(&self.jac) {
                 return Err(SolverError::NonFinite { t });
             }
-        } else if let Some(groups) = &self.groups {
-            // Grouped forward differences: one right-hand side per group.
-            let sqrt_eps = EPS.sqrt();
-            for g in 0..groups.len() {
-                let mut ok = false;
-                for sign in [1.0, -1.0] {
-                    self.ws.tmp.copy_from_slice(&self.mem.x);
-                    for j in groups.group(g) {
-                        self.ws.tmp[j] = self.mem.x[j] + sign * sqrt_eps * self.typical(j);
-                    }
-                    if groups.group(g).any(|j| self.ws.tmp[j] == self.mem.x[j] || !self.ws.tmp[j].is_finite()) {
-                        continue;
-                    }
-                    sys.rhs(t, &self.ws.tmp, &mut self.ws.f_new);
-                    self.mem.stats.rhs_evaluations += 1;
-                    if all_finite(&self.ws.f_new) {
-                        for j in groups.group(g) {
-                            let delta = self.ws.tmp[j] - self.mem.x[j];
-                            for i in groups.rows(j) {
-                                self.jac[i + j * n] = (self.ws.f_new[i] - self.mem.f[i]) / delta;
-                            }
-                        }
-                        ok = true;
-                        break;
-                    }
-                }
-                if !ok {
-                    return Err(SolverError::NonFinite { t });
-                }
-            }
-            if !all_finite(&self.jac) {
-                return Err(SolverError::NonFinite { t });
-            }
+        } else if self.groups.is_some() {
+            self.grouped_differences(sys)?;
         } else {
-            let sqrt_eps = EPS.sqrt();
-            self.ws.tmp.copy_from_slice(&self.mem.x);
-            for j in 0..n {
-                let xj = self.mem.x[j];
-                let typ = self.typical(j);
-                let mut ok = false;
-                for sign in [1.0, -1.0] {
-                    let xp = xj + sign * sqrt_eps * typ;
-                    let delta = xp - xj;
-                    if delta == 0.0 || !xp.is_finite() {
-                        continue;
-                    }
-                    self.ws.tmp[j] = xp;
-                    sys.rhs(t, &self.ws.tmp, &mut self.ws.f_new);
-                    self.mem.stats.rhs_evaluations += 1;
-                    if all_finite(&self.ws.f_new) {
-                        let col = &mut self.jac[j * n..(j + 1) * n];
-                        for ((c, fp), f0) in col.iter_mut().zip(&self.ws.f_new).zip(&self.mem.f) {
-                            *c = (fp - f0) / delta;
-                        }
-                        ok = true;
-                        break;
-                    }
-                }
-                self.ws.tmp[j] = xj;
-                if !ok || !all_finite(&self.jac[j * n..(j + 1) * n]) {
-                    return Err(SolverError::NonFinite { t });
-                }
-            }
+            self.column_differences(sys)?;
         }
         self.ctl.linearization = Linearization::Fresh(None);
+        Ok(())
+    }
+
+    /// Grouped forward differences (a declared structure): one right-hand side per
+    /// group of columns that share no row; a group whose forward difference is not
+    /// finite is retried backwards.
+    fn grouped_differences<S: OdeSystem + ?Sized>(&mut self, sys: &S) -> Result<(), SolverError> {
+        let (n, t) = (self.n, self.mem.t);
+        let Some(groups) = &self.groups else {
+            return Ok(());
+        };
+        let sqrt_eps = EPS.sqrt();
+        for g in 0..groups.len() {
+            let mut ok = false;
+            for sign in [1.0, -1.0] {
+                self.ws.tmp.copy_from_slice(&self.mem.x);
+                for j in groups.group(g) {
+                    self.ws.tmp[j] = self.mem.x[j] + sign * sqrt_eps * self.typical(j);
+                }
+                if groups.group(g).any(|j| self.ws.tmp[j] == self.mem.x[j] || !self.ws.tmp[j].is_finite()) {
+                    continue;
+                }
+                sys.rhs(t, &self.ws.tmp, &mut self.ws.f_new);
+                self.mem.stats.rhs_evaluations += 1;
+                if all_finite(&self.ws.f_new) {
+                    for j in groups.group(g) {
+                        let delta = self.ws.tmp[j] - self.mem.x[j];
+                        for i in groups.rows(j) {
+                            self.jac[i + j * n] = (self.ws.f_new[i] - self.mem.f[i]) / delta;
+                        }
+                    }
+                    ok = true;
+                    break;
+                }
+            }
+            if !ok {
+                return Err(SolverError::NonFinite { t });
+            }
+        }
+        if !all_finite(&self.jac) {
+            return Err(SolverError::NonFinite { t });
+        }
+        Ok(())
+    }
+
+    /// Forward differences column by column (no declared structure); a column whose
+    /// forward difference is not finite is retried backwards.
+    fn column_differences<S: OdeSystem + ?Sized>(&mut self, sys: &S) -> Result<(), SolverError> {
+        let (n, t) = (self.n, self.mem.t);
+        let sqrt_eps = EPS.sqrt();
+        self.ws.tmp.copy_from_slice(&self.mem.x);
+        for j in 0..n {
+            let xj = self.mem.x[j];
+            let typ = self.typical(j);
+            let mut ok = false;
+            for sign in [1.0, -1.0] {
+                let xp = xj + sign * sqrt_eps * typ;
+                let delta = xp - xj;
+                if delta == 0.0 || !xp.is_finite() {
+                    continue;
+                }
+                self.ws.tmp[j] = xp;
+                sys.rhs(t, &self.ws.tmp, &mut self.ws.f_new);
+                self.mem.stats.rhs_evaluations += 1;
+                if all_finite(&self.ws.f_new) {
+                    let col = &mut self.jac[j * n..(j + 1) * n];
+                    for ((c, fp), f0) in col.iter_mut().zip(&self.ws.f_new).zip(&self.mem.f) {
+                        *c = (fp - f0) / delta;
+                    }
+                    ok = true;
+                    break;
+                }
+            }
+            self.ws.tmp[j] = xj;
+            if !ok || !all_finite(&self.jac[j * n..(j + 1) * n]) {
+                return Err(SolverError::NonFinite { t });
+            }
+        }
         Ok(())
     }
 

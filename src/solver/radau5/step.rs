@@ -153,12 +153,20 @@ impl Radau5 {
         self.ctl.predictor = Some(AcceptedStep { h, err: err.max(1e-2) });
 
         self.commit(h, t_new);
+        self.ctl.h = self.next_proposal(h, h_new, h_prop, landing);
+        self.ctl.after_rejection = false;
+        Ok(Attempt::Accepted)
+    }
+
+    /// The step size to propose after an accepted step of size `h` whose error asks for
+    /// `h_new`; `h_prop` was the proposal before the step, shortened to land on the
+    /// communication point if `landing`.
+    fn next_proposal(&self, h: f64, mut h_new: f64, h_prop: f64, landing: bool) -> f64 {
         h_new = h_new.min(self.options.h_max);
         if self.ctl.after_rejection {
             h_new = h_new.min(h);
         }
-        self.ctl.after_rejection = false;
-        self.ctl.h = if landing {
+        let proposal = if landing {
             // A step shortened to hit t_end says little about the natural step:
             // keep the earlier proposal unless this step asks for less.
             if h_new >= h {
@@ -176,7 +184,6 @@ impl Radau5 {
         };
         // A proposal that could grow past the largest float (integrating towards
         // t = f64::MAX) stays finite, so the memory always encodes and decodes.
-        self.ctl.h = self.ctl.h.min(f64::MAX / 16.0);
-        Ok(Attempt::Accepted)
+        proposal.min(f64::MAX / 16.0)
     }
 }
