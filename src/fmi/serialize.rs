@@ -20,9 +20,9 @@ pub use crate::codec::{Put, Reader};
 /// First bytes of every serialized state.
 pub const MAGIC: [u8; 8] = *b"FMI2STAT";
 /// Version of this layout; bump on any change of the framing or of a payload encoding.
-/// Version 4: CRC-32 checksum (was FNV-1a 64), the integrator's memory declared field by
-/// field (`solver::Radau5::encode`).
-pub const FORMAT_VERSION: u32 = 4;
+/// Version 4: the Model Exchange payload. Version 5: CRC-32 checksum (was FNV-1a 64),
+/// the integrator's memory declared field by field (`solver::Radau5::encode`).
+pub const FORMAT_VERSION: u32 = 5;
 
 /// The frame's checksum: CRC-32, which detects every burst error up to 32 bits.
 pub fn checksum(bytes: &[u8]) -> u32 {
@@ -121,9 +121,9 @@ mod tests {
         // The standard check value of CRC-32 (IEEE 802.3).
         assert_eq!(checksum(b"123456789"), 0xCBF4_3926);
         let mut old = frame(GUID, b"x");
-        old[8..12].copy_from_slice(&3u32.to_le_bytes());
+        old[8..12].copy_from_slice(&4u32.to_le_bytes());
         let message = unframe(&old, GUID).unwrap_err();
-        assert!(message.contains("version 3 (written by an older build of this FMU)"), "{message}");
-        assert!(message.contains("reads version 4 only"), "{message}");
+        assert!(message.contains("version 4 (written by an older build of this FMU)"), "{message}");
+        assert!(message.contains("reads version 5 only"), "{message}");
     }
 }
