@@ -90,6 +90,133 @@ pub struct Symbolic {
     fill: usize,
 }
 
+/// Symmetrised adjacency of `pattern` (without the diagonal) as sorted sets.
+fn symmetrised_adjacency(n: usize, pattern: &[(usize, usize)]) -> Vec<Vec<usize>> {
+    let mut adj: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for &(i, j) in pattern {
+        if i != j {
+            adj[i].push(j);
+            adj[j].push(i);
+        }
+    }
+    for a in adj.iter_mut() {
+        a.sort_unstable();
+        a.dedup();
+    }
+    adj
+}
+
+/// An elimination order and the structure it fills.
+struct Elimination {
+    /// `order[k]`: the unknown eliminated at step `k`.
+    order: Vec<u32>,
+    /// `rank[p]`: the step at which unknown `p` is eliminated.
+    rank: Vec<usize>,
+    /// For every unknown, its neighbours at elimination time.
+    filled: Vec<Vec<usize>>,
+}
+
+/// Minimum degree on the elimination graph of the symmetric adjacency `graph` (ties:
+/// lowest index). The neighbours of the pivot become a clique; what is added is fill.
+fn minimum_degree(mut graph: Vec<Vec<usize>>) -> Elimination {
+    let n = graph.len();
+    let mut eliminated = vec![false; n];
+    let mut rank = vec![0usize; n];
+    let mut order = Vec::with_capacity(n);
+    let mut filled: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for k in 0..n {
+        let p = (0..n).filter(|&v| !eliminated[v]).min_by_key(|&v| (graph[v].len(), v)).expect("an unknown is left");
+        eliminated[p] = true;
+        rank[p] = k;
+        order.push(p as u32);
+        let nbrs = std::mem::take(&mut graph[p]);
+        for &a in &nbrs {
+            let g = &mut graph[a];
+            g.retain(|&v| v != p);
+            for &b in &nbrs {
+                if b != a {
+                    if let Err(pos) = g.binary_search(&b) {
+                        g.insert(pos, b);
+                    }
+                }
+            }
+        }
+        filled[p] = nbrs;
+    }
+    Elimination { order, rank, filled }
+}
+
+/// The structure of the factors, step by step.
+struct Triangles {
+    /// L's column of step `k` (the rows below the pivot): `lower[lower_ptr[k]..lower_ptr[k + 1]]`.
+    lower_ptr: Vec<u32>,
+    lower: Vec<u32>,
+    /// U's column of step `k` (the rows above the pivot): `ucol[ucol_ptr[k]..ucol_ptr[k + 1]]`.
+    ucol_ptr: Vec<u32>,
+    ucol: Vec<u32>,
+    /// For every unknown, its later neighbours in elimination order.
+    later_of: Vec<Vec<usize>>,
+}
+
+/// L's and U's columns from the filled structure, in the loop order of factor and solve.
+fn triangles(el: &Elimination) -> Triangles {
+    let n = el.order.len();
+    let mut lower_ptr = vec![0u32];
+    let mut lower = Vec::new();
+    let mut ucol_ptr = vec![0u32];
+    let mut ucol = Vec::new();
+    let mut later_of: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for &p in &el.order {
+        let p = p as usize;
+        // Later neighbours in elimination order (the loop order of factor and solve).
+        let mut later: Vec<usize> = el.filled[p].clone();
+        later.sort_by_key(|&v| el.rank[v]);
+        lower.extend(later.iter().map(|&i| i as u32));
+        lower_ptr.push(lower.len() as u32);
+        later_of[p] = later;
+    }
+    // U's column p: the earlier unknowns that had p as a later neighbour.
+    let mut earlier_of: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for &q in &el.order {
+        for &p in &later_of[q as usize] {
+            earlier_of[p].push(q as usize);
+        }
+    }
+    for &p in &el.order {
+        ucol.extend(earlier_of[p as usize].iter().map(|&i| i as u32));
+        ucol_ptr.push(ucol.len() as u32);
+    }
+    Triangles { lower_ptr, lower, ucol_ptr, ucol, later_of }
+}
+
+/// The slot of every entry, laid out for the solves: the pivots in elimination order,
+/// then L column by column (step order), then U column by column, so that both
+/// substitutions read the values front to back.
+fn slot_map(
+    order: &[u32],
+    lower_ptr: &[u32],
+    lower: &[u32],
+    ucol_ptr: &[u32],
+    ucol: &[u32],
+) -> HashMap<(usize, usize), u32> {
+    let n = order.len();
+    let mut slot_of: HashMap<(usize, usize), u32> = HashMap::new();
+    for (k, &p) in order.iter().enumerate() {
+        slot_of.insert((p as usize, p as usize), k as u32);
+    }
+    for (k, &p) in order.iter().enumerate() {
+        for a in lower_ptr[k]..lower_ptr[k + 1] {
+            slot_of.insert((lower[a as usize] as usize, p as usize), (n + a as usize) as u32);
+        }
+    }
+    for (k, &p) in order.iter().enumerate() {
+        for c in ucol_ptr[k]..ucol_ptr[k + 1] {
+            slot_of.insert((ucol[c as usize] as usize, p as usize), (n + lower.len() + c as usize) as u32);
+        }
+    }
+    slot_of
+}
+
 impl Symbolic {
     /// The structure of an `n x n` matrix whose nonzeros may sit at the
     /// `(row, col)` positions of `pattern` (repeats allowed; the diagonal is
@@ -101,90 +228,12 @@ impl Symbolic {
         if n > u32::MAX as usize / 4 {
             return Err("matrix too large for a sparse pattern");
         }
-        // Symmetrised adjacency (without the diagonal) as sorted sets.
-        let mut adj: Vec<Vec<usize>> = vec![Vec::new(); n];
-        for &(i, j) in pattern {
-            if i != j {
-                adj[i].push(j);
-                adj[j].push(i);
-            }
-        }
-        for a in adj.iter_mut() {
-            a.sort_unstable();
-            a.dedup();
-        }
+        let adj = symmetrised_adjacency(n, pattern);
         let symmetric_entries: usize = n + adj.iter().map(Vec::len).sum::<usize>();
-
-        // Minimum degree on the elimination graph (ties: lowest index). The
-        // neighbours of the pivot become a clique; what is added is fill.
-        let mut graph = adj.clone();
-        let mut eliminated = vec![false; n];
-        let mut rank = vec![0usize; n];
-        let mut order = Vec::with_capacity(n);
-        // Filled structure: for every unknown, its neighbours at elimination time.
-        let mut filled: Vec<Vec<usize>> = vec![Vec::new(); n];
-        for k in 0..n {
-            let p =
-                (0..n).filter(|&v| !eliminated[v]).min_by_key(|&v| (graph[v].len(), v)).expect("an unknown is left");
-            eliminated[p] = true;
-            rank[p] = k;
-            order.push(p as u32);
-            let nbrs = std::mem::take(&mut graph[p]);
-            for &a in &nbrs {
-                let g = &mut graph[a];
-                g.retain(|&v| v != p);
-                for &b in &nbrs {
-                    if b != a {
-                        if let Err(pos) = g.binary_search(&b) {
-                            g.insert(pos, b);
-                        }
-                    }
-                }
-            }
-            filled[p] = nbrs;
-        }
-        // Slots, laid out for the solves: the pivots in elimination order,
-        // then L column by column (step order), then U column by column, so
-        // that both substitutions read the values front to back.
-        let mut lower_ptr = vec![0u32];
-        let mut lower = Vec::new();
-        let mut ucol_ptr = vec![0u32];
-        let mut ucol = Vec::new();
-        let mut later_of: Vec<Vec<usize>> = vec![Vec::new(); n];
-        for &p in &order {
-            let p = p as usize;
-            // Later neighbours in elimination order (the loop order of factor and solve).
-            let mut later: Vec<usize> = filled[p].clone();
-            later.sort_by_key(|&v| rank[v]);
-            lower.extend(later.iter().map(|&i| i as u32));
-            lower_ptr.push(lower.len() as u32);
-            later_of[p] = later;
-        }
-        // U's column p: the earlier unknowns that had p as a later neighbour.
-        let mut earlier_of: Vec<Vec<usize>> = vec![Vec::new(); n];
-        for &q in &order {
-            for &p in &later_of[q as usize] {
-                earlier_of[p].push(q as usize);
-            }
-        }
-        for &p in &order {
-            ucol.extend(earlier_of[p as usize].iter().map(|&i| i as u32));
-            ucol_ptr.push(ucol.len() as u32);
-        }
-        let mut slot_of: HashMap<(usize, usize), u32> = HashMap::new();
-        for (k, &p) in order.iter().enumerate() {
-            slot_of.insert((p as usize, p as usize), k as u32);
-        }
-        for (k, &p) in order.iter().enumerate() {
-            for a in lower_ptr[k]..lower_ptr[k + 1] {
-                slot_of.insert((lower[a as usize] as usize, p as usize), (n + a as usize) as u32);
-            }
-        }
-        for (k, &p) in order.iter().enumerate() {
-            for c in ucol_ptr[k]..ucol_ptr[k + 1] {
-                slot_of.insert((ucol[c as usize] as usize, p as usize), (n + lower.len() + c as usize) as u32);
-            }
-        }
+        let elimination = minimum_degree(adj);
+        let Triangles { lower_ptr, lower, ucol_ptr, ucol, later_of } = triangles(&elimination);
+        let Elimination { order, rank, .. } = elimination;
+        let slot_of = slot_map(&order, &lower_ptr, &lower, &ucol_ptr, &ucol);
         let slots = slot_of.len();
         debug_assert_eq!(slots, n + lower.len() + ucol.len());
         let fill = slots - symmetric_entries;

@@ -183,7 +183,8 @@ crate::codec_struct! {
         pub x: Vec<f64>,
         /// Its right-hand side `f(t, x)` (see `Control::point`).
         pub f: Vec<f64>,
-        /// Dense output of the last step: three coefficients per state (`3 n`).
+        /// Dense output: divided differences of the last step's collocation polynomial
+        /// (`3 n`), relative to the cached point, in units of that step's size.
         pub cont: Vec<f64>,
         /// Work counters.
         pub stats: Statistics,
