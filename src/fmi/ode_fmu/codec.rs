@@ -3,9 +3,9 @@
 //! co-simulation initialization) or the time and state the importer set (Model Exchange).
 
 use super::{Continuous, OdeFmu, Phase};
+use crate::codec::{Put, Reader};
 use crate::fmi::exported::{Exported, ParameterTable};
 use crate::fmi::model::FmuModel;
-use crate::fmi::serialize::{Put, Reader};
 use crate::fmi::variable::{BaseType, Causality, VariableInfo};
 use crate::simulation::{Model, Signals, Simulation};
 
@@ -15,14 +15,6 @@ const CONTINUOUS: u8 = 2;
 
 fn parameters<M: Exported>() -> impl Iterator<Item = &'static VariableInfo> {
     M::variables().iter().filter(|v| v.causality == Causality::Parameter)
-}
-
-fn flag(x: u8) -> Result<bool, String> {
-    match x {
-        0 => Ok(false),
-        1 => Ok(true),
-        x => Err(format!("serialized state: flag {x} is neither 0 nor 1")),
-    }
 }
 
 pub(super) fn encode<M: Exported>(fmu: &OdeFmu<M>, out: &mut Vec<u8>) {
@@ -35,7 +27,7 @@ pub(super) fn encode<M: Exported>(fmu: &OdeFmu<M>, out: &mut Vec<u8>) {
         match v.base {
             BaseType::Real => out.put_f64(fmu.params.real(v.vr).unwrap_or(f64::NAN)),
             BaseType::Integer => out.put_i32(fmu.params.integer(v.vr).unwrap_or(i32::MIN)),
-            BaseType::Boolean => out.put_u8(fmu.params.boolean(v.vr).unwrap_or(false) as u8),
+            BaseType::Boolean => out.put_bool(fmu.params.boolean(v.vr).unwrap_or(false)),
         }
     }
     out.put_f64(fmu.t0);
@@ -44,8 +36,8 @@ pub(super) fn encode<M: Exported>(fmu: &OdeFmu<M>, out: &mut Vec<u8>) {
             out.put_f64(signals.at(i));
         }
     }
-    out.put_u8(fmu.inputs_unapplied as u8);
-    out.put_u8(fmu.tolerance_set as u8);
+    out.put_bool(fmu.inputs_unapplied);
+    out.put_bool(fmu.tolerance_set);
     match &fmu.phase {
         Phase::Setup { .. } => {}
         Phase::Stepping(sim) => {
@@ -56,9 +48,7 @@ pub(super) fn encode<M: Exported>(fmu: &OdeFmu<M>, out: &mut Vec<u8>) {
         Phase::Continuous(c) => {
             out.put_f64(c.t);
             out.put_u32(c.x.len() as u32);
-            for &x in &c.x {
-                out.put_f64(x);
-            }
+            out.put_f64s(&c.x);
         }
     }
 }
@@ -80,7 +70,7 @@ fn decode_parameters<M: Exported>(r: &mut Reader<'_>) -> Result<M::Params, Strin
                 i as f64
             }
             BaseType::Boolean => {
-                params.set_boolean(v.vr, flag(r.u8()?)?)?;
+                params.set_boolean(v.vr, r.bool()?)?;
                 continue;
             }
         };
@@ -106,10 +96,7 @@ fn decode_continuous<M: Exported>(r: &mut Reader<'_>, params: &M::Params) -> Res
     if n != model.dim() {
         return Err(format!("serialized state has {n} states, the model {}", model.dim()));
     }
-    let mut x = Vec::with_capacity(n);
-    for _ in 0..n {
-        x.push(r.f64()?);
-    }
+    let x = r.f64s(n, "state")?;
     if !t.is_finite() || !x.iter().all(|v| v.is_finite()) {
         return Err("serialized state: non-finite time or state".into());
     }
@@ -123,8 +110,8 @@ pub(super) fn decode<M: Exported>(bytes: &[u8]) -> Result<OdeFmu<M>, String> {
     let t0 = r.f64()?;
     let inputs = decode_inputs::<M>(&mut r)?;
     let input_slopes = decode_inputs::<M>(&mut r)?;
-    let inputs_unapplied = flag(r.u8()?)?;
-    let tolerance_set = flag(r.u8()?)?;
+    let inputs_unapplied = r.bool()?;
+    let tolerance_set = r.bool()?;
     let phase = match tag {
         SETUP => Phase::Setup { preview: None },
         STEPPING => Phase::Stepping(Simulation::<M>::decode(r.bytes()?, &params)?),
