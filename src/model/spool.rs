@@ -58,13 +58,6 @@ pub struct MeteringFlows {
     pub flow_force: f64,
 }
 
-impl MeteringFlows {
-    /// Net load flow into port B, `QL` of Eq 7-8.
-    pub fn load(&self) -> f64 {
-        self.supply_to_brake - self.brake_to_return
-    }
-}
-
 /// Metering flows for spool position `x` (Eq 6-7).
 ///
 /// Eq 7 switches the square-root law between the P1→B edge (`xv > 0`) and the
@@ -81,6 +74,8 @@ impl MeteringFlows {
 /// it grows with the opening *and* the pressure drop across the edge: during a step it is
 /// strongest when the target is low and the supply edge sees most of the supply pressure.
 /// `jet` is [`flow_force_coefficient`]`(p)`, computed once per valve.
+// The arguments are the equation's quantities, each named as in MODEL.md.
+#[allow(clippy::too_many_arguments)]
 pub fn metering(
     p: &SpoolParameters,
     jet: f64,
