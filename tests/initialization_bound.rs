@@ -135,7 +135,7 @@ fn the_error_reaches_the_importer_from_fmi2_exit_initialization_mode() {
     for part in [
         "fmi2ExitInitializationMode",
         "equilibrium not found at current = 0 A, p_supply = 15000000 Pa, F_load = 1e30 N",
-        "der(v_piston)",
+        "der(actuator.v)",
         "integrator steps",
     ] {
         assert!(message.contains(part), "the message does not say {part:?}: {message}");
