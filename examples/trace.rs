@@ -29,12 +29,12 @@ struct Run {
 fn parse_args(args: &[String]) -> Result<Run, String> {
     let [_, valve, amplitude, signal, t_end, dt, overrides @ ..] = args else { return Err(USAGE.into()) };
     let number = |s: &str| s.parse::<f64>().map_err(|e| format!("{s}: {e}"));
-    let mut params = Parameters::default();
-    params.valve = match valve.as_str() {
+    let valve = match valve.as_str() {
         "tsb" => ValveType::Tsbpsv,
         "proto" => ValveType::Prototype,
         other => return Err(format!("valve {other}: tsb or proto")),
     };
+    let mut params = Parameters { valve, ..Parameters::default() };
     for assignment in overrides {
         let (name, value) = assignment.split_once('=').ok_or_else(|| format!("{assignment}: name=value"))?;
         let v = VARIABLES.iter().find(|v| v.name == name).ok_or_else(|| format!("no variable {name}"))?;

@@ -365,13 +365,16 @@ fn unit_and_display_unit(
     Ok((unit, display_unit))
 }
 
+/// A variable's start, min, max and nominal.
+type Bounds = (Option<f64>, Option<f64>, Option<f64>, Option<f64>);
+
 /// Start, min, max and nominal, checked against each other, the type and the causality.
 fn start_and_bounds(
     v: &Elem,
     ty: Type,
     causality: Causality,
     enumeration: Option<&EnumType>,
-) -> Result<(Option<f64>, Option<f64>, Option<f64>, Option<f64>), String> {
+) -> Result<Bounds, String> {
     let mut start = number(v, "start")?;
     let mut min = number(v, "min")?;
     let mut max = number(v, "max")?;

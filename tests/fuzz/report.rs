@@ -119,7 +119,7 @@ pub fn asked_settings(c: sys::fmi2Component) -> Option<String> {
 pub fn slowest_report(stats: &Stats) -> String {
     let mut out = String::from("fuzz: wall time per function (calls, mean, longest):\n");
     let mut by: Vec<_> = stats.by_function.iter().collect();
-    by.sort_by(|a, b| b.1 .2.cmp(&a.1 .2));
+    by.sort_by_key(|entry| std::cmp::Reverse(entry.1 .2));
     for (what, (n, total, max)) in by {
         out += &format!("  {what:<32} {n:>9} {:>10.1?} {max:>10.1?}\n", *total / (*n).max(1) as u32);
     }

@@ -96,10 +96,7 @@ impl Shadow {
 
     pub fn param(&self, name: &str) -> Option<f64> {
         let v = var(name);
-        match &self.params {
-            Some(p) => Some(p.get(&v.vr).copied().or(v.start).unwrap_or(f64::NAN)),
-            None => None,
-        }
+        self.params.as_ref().map(|p| p.get(&v.vr).copied().or(v.start).unwrap_or(f64::NAN))
     }
 
     /// Some parameter is outside its bounds (as far as known).

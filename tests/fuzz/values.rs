@@ -76,7 +76,7 @@ impl World<'_> {
                 self.int_value(v)
             })
             .collect();
-        let null_values = vrs.len() > 0 && self.null(0.03);
+        let null_values = !vrs.is_empty() && self.null(0.03);
         self.record("fmi2SetInteger", slot, values.first().copied().unwrap_or(0) as f64, 0.0, vrs.len());
         let state = self.shadow(slot).state;
         let settable =

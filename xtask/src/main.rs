@@ -3,7 +3,7 @@
 //! - `cargo xtask fmu`: builds the release shared library and packages
 //!   `target/fmu/BrakePressureServoValve.fmu` (deterministic: same sources, same bytes).
 //! - `cargo xtask test`: checks the formatting (`cargo fmt --check`), sets up the Python
-//!   environment if needed, builds the FMU (and the prototype-default FMU of `compat`), runs
+//!   environment if needed, runs clippy (`--workspace --all-targets -- -D warnings`), builds the FMU (and the prototype-default FMU of `compat`), runs
 //!   the Rust tests and the Python (fmpy) tests; fails if any fails.
 //! - `cargo xtask validate`: builds the FMU and runs the validation through it with fmpy
 //!   (`validation/validate.py`, and `validation/model_exchange.py` for
@@ -594,10 +594,27 @@ fn check_format() -> Result<()> {
     }
 }
 
+/// `cargo clippy --workspace --all-targets -- -D warnings` (release profile, whose build the
+/// tests reuse); skipped with a message where clippy is not installed.
+fn check_lints(env: &[(String, String)]) -> Result<()> {
+    let installed = cargo(&[]).args(["clippy", "--version"]).stdout(Stdio::null()).stderr(Stdio::null()).status();
+    if !installed.is_ok_and(|s| s.success()) {
+        println!("xtask: clippy is not installed (rustup component add clippy): lints not checked");
+        return Ok(());
+    }
+    let status =
+        cargo(env).args(["clippy", "--release", "--workspace", "--all-targets", "--", "-D", "warnings"]).status();
+    match status {
+        Ok(s) if s.success() => Ok(()),
+        _ => Err("clippy found warnings (cargo clippy --workspace --all-targets -- -D warnings)".into()),
+    }
+}
+
 fn test() -> Result<()> {
     check_format()?;
     let venv = venv()?;
     let mut env = venv.bindgen_env()?;
+    check_lints(&env)?;
     let fmu = build_fmu_with(&env)?;
     println!("xtask: FMU {}", fmu.display());
     let prototype = build_prototype_fmu(&env)?;
