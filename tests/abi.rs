@@ -8,209 +8,10 @@ mod common;
 #[macro_use]
 mod harness;
 
-use std::ffi::{c_char, c_void, CStr, CString};
+use std::ffi::{c_char, CStr, CString};
 use std::ptr::{null, null_mut};
-use std::sync::Mutex;
 
-use fmi_sys::fmi2 as sys;
-use harness::reseal;
-
-const OK: u32 = sys::fmi2Status_fmi2OK;
-const DISCARD: u32 = sys::fmi2Status_fmi2Discard;
-const ERROR: u32 = sys::fmi2Status_fmi2Error;
-
-// --- importer side: logger and memory callbacks ----------------------------------------
-
-/// Messages received by the logger: (status, category, message).
-#[derive(Default)]
-struct Log(Mutex<Vec<(u32, String, String)>>);
-
-/// The logger, declared with the two arguments the FMU passes (format and one string):
-/// the x86-64 calling convention passes them in the same registers as a variadic call.
-/// A format other than "%s" is recorded as a failure.
-unsafe extern "C" fn log_callback(
-    env: sys::fmi2ComponentEnvironment,
-    _instance: sys::fmi2String,
-    status: sys::fmi2Status,
-    category: sys::fmi2String,
-    format: sys::fmi2String,
-    arg: *const c_char,
-) {
-    let log = &*(env as *const Log);
-    let format = CStr::from_ptr(format).to_string_lossy();
-    let message = if format == "%s" {
-        CStr::from_ptr(arg).to_string_lossy().into_owned()
-    } else {
-        format!("FORMAT IS NOT %s: {format}")
-    };
-    let category = CStr::from_ptr(category).to_string_lossy().into_owned();
-    log.0.lock().unwrap().push((status, category, message));
-}
-
-type Variadic = unsafe extern "C" fn(
-    sys::fmi2ComponentEnvironment,
-    sys::fmi2String,
-    sys::fmi2Status,
-    sys::fmi2String,
-    sys::fmi2String,
-    ...
-);
-type Fixed = unsafe extern "C" fn(
-    sys::fmi2ComponentEnvironment,
-    sys::fmi2String,
-    sys::fmi2Status,
-    sys::fmi2String,
-    sys::fmi2String,
-    *const c_char,
-);
-
-fn logger() -> sys::fmi2CallbackLogger {
-    // SAFETY: see `log_callback`; the FMU always calls it with exactly one vararg.
-    Some(unsafe { std::mem::transmute::<Fixed, Variadic>(log_callback as Fixed) })
-}
-
-extern "C" {
-    fn calloc(n: usize, size: usize) -> *mut c_void;
-    fn free(p: *mut c_void);
-}
-
-struct Options {
-    name: Option<&'static str>,
-    fmu_type: sys::fmi2Type,
-    guid: Option<String>,
-    logger: bool,
-    memory: bool,
-    logging_on: bool,
-}
-
-impl Default for Options {
-    fn default() -> Self {
-        Options {
-            name: Some("test"),
-            fmu_type: sys::fmi2Type_fmi2CoSimulation,
-            guid: Some(common::guid()),
-            logger: true,
-            memory: true,
-            logging_on: false,
-        }
-    }
-}
-
-/// An instance with its logger; freed on drop.
-struct Inst {
-    c: sys::fmi2Component,
-    log: Box<Log>,
-    _callbacks: Box<sys::fmi2CallbackFunctions>,
-}
-
-impl Inst {
-    fn with(o: Options) -> Inst {
-        let log = Box::<Log>::default();
-        let callbacks = Box::new(sys::fmi2CallbackFunctions {
-            logger: if o.logger { logger() } else { None },
-            allocateMemory: if o.memory { Some(calloc) } else { None },
-            freeMemory: if o.memory { Some(free) } else { None },
-            stepFinished: None,
-            componentEnvironment: &*log as *const Log as *mut c_void,
-        });
-        let name = o.name.map(|n| CString::new(n).unwrap());
-        let guid = o.guid.map(|g| CString::new(g).unwrap());
-        let c = call!(fmi2Instantiate(
-            name.as_ref().map_or(null(), |n| n.as_ptr()),
-            o.fmu_type,
-            guid.as_ref().map_or(null(), |g| g.as_ptr()),
-            c"file:///nonexistent".as_ptr(),
-            &*callbacks,
-            0,
-            o.logging_on as i32,
-        ));
-        Inst { c, log, _callbacks: callbacks }
-    }
-
-    fn new() -> Inst {
-        let inst = Inst::with(Options::default());
-        assert!(!inst.c.is_null(), "instantiation failed: {:?}", inst.messages());
-        inst
-    }
-
-    /// Instantiated, initialized at t = 0 with the start values.
-    fn initialized() -> Inst {
-        let inst = Inst::new();
-        inst.init();
-        inst
-    }
-
-    fn init(&self) {
-        assert_eq!(call!(fmi2SetupExperiment(self.c, 0, 0.0, 0.0, 0, 0.0)), OK);
-        assert_eq!(call!(fmi2EnterInitializationMode(self.c)), OK);
-        assert_eq!(call!(fmi2ExitInitializationMode(self.c)), OK, "{:?}", self.messages());
-    }
-
-    fn messages(&self) -> Vec<String> {
-        self.log.0.lock().unwrap().iter().map(|m| m.2.clone()).collect()
-    }
-
-    fn last_message(&self) -> String {
-        self.messages().pop().unwrap_or_default()
-    }
-
-    fn set(&self, name: &str, value: f64) -> u32 {
-        call!(fmi2SetReal(self.c, &common::vr(name), 1, &value))
-    }
-
-    fn get(&self, name: &str) -> f64 {
-        let mut v = f64::NAN;
-        assert_eq!(call!(fmi2GetReal(self.c, &common::vr(name), 1, &mut v)), OK, "get {name}: {:?}", self.messages());
-        v
-    }
-
-    fn step(&self, t: f64, h: f64) -> u32 {
-        call!(fmi2DoStep(self.c, t, h, 1))
-    }
-
-    /// All outputs, as bits.
-    fn output_bits(&self) -> Vec<u64> {
-        OUTPUTS.iter().map(|n| self.get(n).to_bits()).collect()
-    }
-
-    fn last_successful_time(&self) -> f64 {
-        let mut t = f64::NAN;
-        assert_eq!(call!(fmi2GetRealStatus(self.c, sys::fmi2StatusKind_fmi2LastSuccessfulTime, &mut t)), OK);
-        t
-    }
-
-    fn get_state(&self) -> sys::fmi2FMUstate {
-        let mut s: sys::fmi2FMUstate = null_mut();
-        assert_eq!(call!(fmi2GetFMUstate(self.c, &mut s)), OK);
-        assert!(!s.is_null());
-        s
-    }
-
-    fn serialize(&self, s: sys::fmi2FMUstate) -> Vec<u8> {
-        let mut size = 0usize;
-        assert_eq!(call!(fmi2SerializedFMUstateSize(self.c, s, &mut size)), OK);
-        let mut bytes = vec![0u8; size];
-        assert_eq!(call!(fmi2SerializeFMUstate(self.c, s, bytes.as_mut_ptr() as *mut c_char, size)), OK);
-        bytes
-    }
-
-    fn deserialize(&self, bytes: &[u8]) -> (u32, sys::fmi2FMUstate) {
-        let mut s: sys::fmi2FMUstate = null_mut();
-        let status = call!(fmi2DeSerializeFMUstate(self.c, bytes.as_ptr() as *const c_char, bytes.len(), &mut s));
-        (status, s)
-    }
-
-    fn free_state(&self, mut s: sys::fmi2FMUstate) {
-        assert_eq!(call!(fmi2FreeFMUstate(self.c, &mut s)), OK);
-        assert!(s.is_null());
-    }
-}
-
-impl Drop for Inst {
-    fn drop(&mut self) {
-        call!(fmi2FreeInstance(self.c));
-    }
-}
+use harness::*;
 
 const OUTPUTS: [&str; 13] = [
     "p_brake", "p_port_B", "p_return", "p_relief", "p_pilot", "x_spool", "theta", "y_piston", "v_piston", "Q_brake",
@@ -244,8 +45,8 @@ fn instantiate_refuses_and_says_why() {
     let cases: [(Options, &str); 4] = [
         (Options { guid: Some("{00000000-0000-0000-0000-000000000000}".into()), ..Options::default() }, "GUID"),
         (Options { guid: None, ..Options::default() }, "GUID"),
-        (Options { fmu_type: 2, ..Options::default() }, "neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"),
-        (Options { name: Some(""), ..Options::default() }, "instanceName"),
+        (Options { fmu_type: Some(2), ..Options::default() }, "neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"),
+        (Options { name: Some(String::new()), ..Options::default() }, "instanceName"),
     ];
     for (options, reason) in cases {
         let inst = Inst::with(options);
@@ -501,14 +302,13 @@ fn serialized_state_round_trips_and_damage_is_refused() {
 
 #[test]
 fn logger_gets_percent_signs_intact_and_debug_logging_is_honoured() {
-    let inst = Inst::initialized();
+    let inst = Inst::initialized().keep_all();
     let category = c"log%s%n%d";
     assert_eq!(call!(fmi2SetDebugLogging(inst.c, 1, 1, &category.as_ptr())), ERROR);
     assert_eq!(inst.last_message(), "fmi2SetDebugLogging: unknown log category \"log%s%n%d\"");
 
-    let events = |inst: &Inst| {
-        inst.log.0.lock().unwrap().iter().filter(|m| m.1 == "logCalls" && m.2.starts_with("fmi2SetReal")).count()
-    };
+    let events =
+        |inst: &Inst| inst.messages().iter().filter(|m| m.1 == "logCalls" && m.2.starts_with("fmi2SetReal")).count();
     assert_eq!(inst.set("current", 0.01), OK);
     assert_eq!(events(&inst), 0, "debug logging is off");
     assert_eq!(call!(fmi2SetDebugLogging(inst.c, 1, 0, null())), OK);
@@ -519,10 +319,9 @@ fn logger_gets_percent_signs_intact_and_debug_logging_is_honoured() {
     assert_eq!(inst.set("current", 0.03), OK);
     assert_eq!(events(&inst), 1, "logCalls switched off");
     assert_eq!(inst.set("current", f64::NAN), ERROR);
-    let log = inst.log.0.lock().unwrap();
-    let last = log.last().unwrap();
-    assert_eq!((last.0, last.1.as_str()), (ERROR, "logStatusError"), "errors are always logged");
-    assert!(log.iter().all(|m| !m.2.starts_with("FORMAT")), "every message came as \"%s\"");
+    let (status, category, _) = inst.last();
+    assert_eq!((status, category.as_str()), (ERROR, "logStatusError"), "errors are always logged");
+    assert_eq!(inst.violations(), Vec::<String>::new(), "every message came as \"%s\", its category fitting");
 }
 
 #[test]

@@ -5,133 +5,23 @@
 //! transfer function's DC gain), and for inactive line entries.
 
 mod common;
-
-use std::ffi::{c_char, c_void, CStr, CString};
-use std::sync::{Mutex, OnceLock};
+#[macro_use]
+mod harness;
 
 use brake_pressure_servo_valve::interface::{self, Inputs, Parameters, StateVariable, ValveType, STATES, VARIABLES};
 use brake_pressure_servo_valve::model::Valve;
-use fmi_sys::fmi2 as sys;
+use harness::{Inst, ERROR, OK};
 use nalgebra::{Complex, DMatrix, DVector};
 
-const OK: u32 = sys::fmi2Status_fmi2OK;
-const ERROR: u32 = sys::fmi2Status_fmi2Error;
-
-struct Api {
-    _lib: libloading::Library,
-    instantiate: sys::fmi2InstantiateTYPE,
-    free: sys::fmi2FreeInstanceTYPE,
-    setup: sys::fmi2SetupExperimentTYPE,
-    enter: sys::fmi2EnterInitializationModeTYPE,
-    exit: sys::fmi2ExitInitializationModeTYPE,
-    get_real: sys::fmi2GetRealTYPE,
-    set_real: sys::fmi2SetRealTYPE,
-    set_integer: sys::fmi2SetIntegerTYPE,
-    do_step: sys::fmi2DoStepTYPE,
-    directional: sys::fmi2GetDirectionalDerivativeTYPE,
-}
-
-fn api() -> &'static Api {
-    static API: OnceLock<Api> = OnceLock::new();
-    API.get_or_init(|| unsafe {
-        let lib = libloading::Library::new(common::binary()).expect("load the FMU's binary");
-        macro_rules! f {
-            ($name:literal) => {
-                *lib.get(concat!($name, "\0").as_bytes()).expect($name)
-            };
-        }
-        Api {
-            instantiate: f!("fmi2Instantiate"),
-            free: f!("fmi2FreeInstance"),
-            setup: f!("fmi2SetupExperiment"),
-            enter: f!("fmi2EnterInitializationMode"),
-            exit: f!("fmi2ExitInitializationMode"),
-            get_real: f!("fmi2GetReal"),
-            set_real: f!("fmi2SetReal"),
-            set_integer: f!("fmi2SetInteger"),
-            do_step: f!("fmi2DoStep"),
-            directional: f!("fmi2GetDirectionalDerivative"),
-            _lib: lib,
-        }
-    })
-}
-
-/// Messages the FMU logged, for failure reports.
-#[derive(Default)]
-struct Log(Mutex<Vec<String>>);
-
-/// The logger with the two arguments the FMU passes ("%s" and the message); on x86-64 a
-/// variadic call passes them in the same registers.
-unsafe extern "C" fn log_callback(
-    env: sys::fmi2ComponentEnvironment,
-    _instance: sys::fmi2String,
-    _status: sys::fmi2Status,
-    _category: sys::fmi2String,
-    _format: sys::fmi2String,
-    message: *const c_char,
-) {
-    let log = &*(env as *const Log);
-    log.0.lock().unwrap().push(CStr::from_ptr(message).to_string_lossy().into_owned());
-}
-
-type Fixed = unsafe extern "C" fn(
-    sys::fmi2ComponentEnvironment,
-    sys::fmi2String,
-    sys::fmi2Status,
-    sys::fmi2String,
-    sys::fmi2String,
-    *const c_char,
-);
-type Variadic = unsafe extern "C" fn(
-    sys::fmi2ComponentEnvironment,
-    sys::fmi2String,
-    sys::fmi2Status,
-    sys::fmi2String,
-    sys::fmi2String,
-    ...
-);
-
-extern "C" {
-    fn calloc(n: usize, size: usize) -> *mut c_void;
-    fn free(p: *mut c_void);
-}
-
-/// An FMU instance; freed on drop.
-struct Fmu {
-    c: sys::fmi2Component,
-    log: Box<Log>,
-    _callbacks: Box<sys::fmi2CallbackFunctions>,
-}
+/// An FMU instance of the test support, with the calls of the linearisation.
+struct Fmu(Inst);
 
 impl Fmu {
     /// Instantiated and in initialization mode.
     fn new() -> Fmu {
-        let log = Box::<Log>::default();
-        let callbacks = Box::new(sys::fmi2CallbackFunctions {
-            // SAFETY: see `log_callback`.
-            logger: Some(unsafe { std::mem::transmute::<Fixed, Variadic>(log_callback as Fixed) }),
-            allocateMemory: Some(calloc),
-            freeMemory: Some(free),
-            stepFinished: None,
-            componentEnvironment: &*log as *const Log as *mut c_void,
-        });
-        let guid = CString::new(common::guid()).unwrap();
-        let a = api();
-        let c = unsafe {
-            (a.instantiate.unwrap())(
-                c"lin".as_ptr(),
-                sys::fmi2Type_fmi2CoSimulation,
-                guid.as_ptr(),
-                c"".as_ptr(),
-                &*callbacks,
-                0,
-                0,
-            )
-        };
-        assert!(!c.is_null());
-        let fmu = Fmu { c, log, _callbacks: callbacks };
-        fmu.ok(unsafe { (a.setup.unwrap())(c, 0, 0.0, 0.0, 0, 0.0) }, "setup");
-        fmu.ok(unsafe { (a.enter.unwrap())(c) }, "enter initialization mode");
+        let fmu = Fmu(Inst::new().keep_all());
+        fmu.ok(call!(fmi2SetupExperiment(fmu.0.c, 0, 0.0, 0.0, 0, 0.0)), "setup");
+        fmu.ok(call!(fmi2EnterInitializationMode(fmu.0.c)), "enter initialization mode");
         fmu
     }
 
@@ -141,23 +31,31 @@ impl Fmu {
         let fmu = Fmu::new();
         let vrs = [common::vr("brake_line.segments"), common::vr("return_line.segments"), common::vr("valve")];
         let values = [segments.0, segments.1, valve];
-        fmu.ok(unsafe { (api().set_integer.unwrap())(fmu.c, vrs.as_ptr(), 3, values.as_ptr()) }, "parameters");
+        fmu.ok(call!(fmi2SetInteger(fmu.0.c, vrs.as_ptr(), 3, values.as_ptr())), "parameters");
         fmu.set("current", current);
-        fmu.ok(unsafe { (api().exit.unwrap())(fmu.c) }, "exit initialization mode");
+        fmu.exit();
         fmu
     }
 
+    fn exit(&self) {
+        self.ok(call!(fmi2ExitInitializationMode(self.0.c)), "exit initialization mode");
+    }
+
+    fn step(&self, t: f64, h: f64) {
+        self.ok(self.0.step(t, h), "step");
+    }
+
     fn ok(&self, status: u32, what: &str) {
-        assert_eq!(status, OK, "{what}: {:?}", self.log.0.lock().unwrap());
+        assert_eq!(status, OK, "{what}: {:?}", self.0.messages());
     }
 
     fn set(&self, name: &str, value: f64) {
-        self.ok(unsafe { (api().set_real.unwrap())(self.c, &common::vr(name), 1, &value) }, name);
+        self.ok(self.0.set(name, value), name);
     }
 
     fn get_vrs(&self, vrs: &[u32]) -> Vec<f64> {
         let mut v = vec![f64::NAN; vrs.len()];
-        self.ok(unsafe { (api().get_real.unwrap())(self.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr()) }, "get");
+        self.ok(call!(fmi2GetReal(self.0.c, vrs.as_ptr(), vrs.len(), v.as_mut_ptr())), "get");
         v
     }
 
@@ -168,9 +66,15 @@ impl Fmu {
     /// `d unknowns / d known` (seed 1), or the status of a refused call.
     fn try_column(&self, unknowns: &[u32], known: u32) -> Result<Vec<f64>, u32> {
         let mut d = vec![f64::NAN; unknowns.len()];
-        let status = unsafe {
-            (api().directional.unwrap())(self.c, unknowns.as_ptr(), unknowns.len(), &known, 1, &1.0, d.as_mut_ptr())
-        };
+        let status = call!(fmi2GetDirectionalDerivative(
+            self.0.c,
+            unknowns.as_ptr(),
+            unknowns.len(),
+            &known,
+            1,
+            &1.0,
+            d.as_mut_ptr()
+        ));
         if status == OK {
             Ok(d)
         } else {
@@ -182,17 +86,10 @@ impl Fmu {
     fn jacobian(&self, unknowns: &[u32], knowns: &[u32]) -> DMatrix<f64> {
         let mut m = DMatrix::zeros(unknowns.len(), knowns.len());
         for (j, &k) in knowns.iter().enumerate() {
-            let column =
-                self.try_column(unknowns, k).unwrap_or_else(|s| panic!("status {s}: {:?}", self.log.0.lock().unwrap()));
+            let column = self.try_column(unknowns, k).unwrap_or_else(|s| panic!("status {s}: {:?}", self.0.messages()));
             m.set_column(j, &DVector::from_vec(column));
         }
         m
-    }
-}
-
-impl Drop for Fmu {
-    fn drop(&mut self) {
-        unsafe { (api().free.unwrap())(self.c) }
     }
 }
 
@@ -496,7 +393,7 @@ fn states_read_refuse_writes_and_stay_unchanged() {
     let fmu = Fmu::new();
     fmu.set("current", 0.04);
     let preview = fmu.get_vrs(&state_vrs());
-    fmu.ok(unsafe { (api().exit.unwrap())(fmu.c) }, "exit initialization mode");
+    fmu.exit();
     let x = fmu.get_vrs(&state_vrs());
     assert_eq!(preview, x);
     assert!(fmu.get_vrs(&derivative_vrs()).iter().all(|d| d.abs() < 1e-6), "at rest: derivatives vanish");
@@ -504,7 +401,7 @@ fn states_read_refuse_writes_and_stay_unchanged() {
 
     // States and derivatives cannot be set.
     for name in ["spool.x", "der(spool.x)", "brake_line.p[9]"] {
-        let status = unsafe { (api().set_real.unwrap())(fmu.c, &common::vr(name), 1, &0.0) };
+        let status = fmu.0.set(name, 0.0);
         assert_eq!(status, ERROR, "{name}");
     }
     // Unknowns: outputs and derivatives; knowns: inputs and states.
@@ -524,10 +421,10 @@ fn states_read_refuse_writes_and_stay_unchanged() {
 
     // After a step the derivatives are those of the trajectory.
     fmu.set("current", 0.03);
-    fmu.ok(unsafe { (api().do_step.unwrap())(fmu.c, 0.0, 0.01, 1) }, "step");
+    fmu.step(0.0, 0.01);
     let p0 = fmu.get("brake_line.p[4]");
     let rate = fmu.get("der(brake_line.p[4])");
-    fmu.ok(unsafe { (api().do_step.unwrap())(fmu.c, 0.01, 1e-6, 1) }, "step");
+    fmu.step(0.01, 1e-6);
     let slope = (fmu.get("brake_line.p[4]") - p0) / 1e-6;
     assert!((rate - slope).abs() <= 1e-2 * slope.abs(), "der(brake_line.p[4]) = {rate}, difference quotient {slope}");
 }

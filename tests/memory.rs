@@ -12,7 +12,7 @@ mod harness;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::ffi::{c_char, c_void};
+use std::ffi::c_char;
 use std::path::PathBuf;
 use std::process::Command;
 use std::ptr::{null, null_mut};
@@ -76,42 +76,9 @@ fn allocations() -> usize {
 
 // --- the linked-in FMU -----------------------------------------------------------------------
 
-unsafe extern "C" fn quiet_logger(
-    _env: sys::fmi2ComponentEnvironment,
-    _instance: sys::fmi2String,
-    _status: sys::fmi2Status,
-    _category: sys::fmi2String,
-    _format: sys::fmi2String,
-    _arg: *const c_char,
-) {
-}
-
-type Variadic = unsafe extern "C" fn(
-    sys::fmi2ComponentEnvironment,
-    sys::fmi2String,
-    sys::fmi2Status,
-    sys::fmi2String,
-    sys::fmi2String,
-    ...
-);
-type Fixed = unsafe extern "C" fn(
-    sys::fmi2ComponentEnvironment,
-    sys::fmi2String,
-    sys::fmi2Status,
-    sys::fmi2String,
-    sys::fmi2String,
-    *const c_char,
-);
-
-extern "C" {
-    fn calloc(n: usize, size: usize) -> *mut c_void;
-    fn free(p: *mut c_void);
-}
-
 fn callbacks() -> sys::fmi2CallbackFunctions {
     sys::fmi2CallbackFunctions {
-        // SAFETY: the FMU calls the logger with exactly one vararg (see tests/harness).
-        logger: Some(unsafe { std::mem::transmute::<Fixed, Variadic>(quiet_logger as Fixed) }),
+        logger: quiet_logger(),
         allocateMemory: Some(calloc),
         freeMemory: Some(free),
         stepFinished: None,

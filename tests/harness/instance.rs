@@ -1,11 +1,41 @@
 //! An instance of the packaged FMU with its recording logger, and the calls the tests
 //! make through it.
 
-use std::ffi::{c_char, c_void, CStr};
-use std::ptr::null_mut;
+use std::ffi::{c_char, c_void, CStr, CString};
+use std::ptr::{null, null_mut};
 
 use super::log::{calloc, free};
 use super::{guid, logger, output_vrs, sys, var, Interface, Log, OK};
+
+/// How [`Inst::with`] calls fmi2Instantiate (the tests of its refusals change one thing).
+pub struct Options {
+    /// instanceName; `None`: NULL.
+    pub name: Option<String>,
+    pub interface: Interface,
+    /// An fmuType other than the interface's.
+    pub fmu_type: Option<sys::fmi2Type>,
+    /// The GUID; `None`: NULL.
+    pub guid: Option<String>,
+    /// With the recording logger, or a NULL one.
+    pub logger: bool,
+    /// With calloc and free, or NULL ones.
+    pub memory: bool,
+    pub logging_on: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            name: Some("test".into()),
+            interface: Interface::CoSimulation,
+            fmu_type: None,
+            guid: Some(guid().to_str().unwrap().to_string()),
+            logger: true,
+            memory: true,
+            logging_on: false,
+        }
+    }
+}
 
 /// An instance with its logger; freed on drop.
 pub struct Inst {
@@ -27,24 +57,32 @@ impl Inst {
 
     /// A new instance of `interface` named `name`; `c` is NULL if instantiation failed.
     pub fn try_new_for(interface: Interface, name: &CStr, logging_on: bool) -> Inst {
+        let name = name.to_str().expect("a UTF-8 name").to_string();
+        Inst::with(Options { name: Some(name), interface, logging_on, ..Options::default() })
+    }
+
+    /// An instance from fmi2Instantiate called as `o` says; `c` is NULL if it failed.
+    pub fn with(o: Options) -> Inst {
         let log = Box::<Log>::default();
         let callbacks = Box::new(sys::fmi2CallbackFunctions {
-            logger: logger(),
-            allocateMemory: Some(calloc),
-            freeMemory: Some(free),
+            logger: if o.logger { logger() } else { None },
+            allocateMemory: if o.memory { Some(calloc) } else { None },
+            freeMemory: if o.memory { Some(free) } else { None },
             stepFinished: None,
             componentEnvironment: &*log as *const Log as *mut c_void,
         });
+        let name = o.name.map(|n| CString::new(n).unwrap());
+        let guid = o.guid.map(|g| CString::new(g).unwrap());
         let c = call!(fmi2Instantiate(
-            name.as_ptr(),
-            interface.fmu_type(),
-            guid().as_ptr(),
+            name.as_ref().map_or(null(), |n| n.as_ptr()),
+            o.fmu_type.unwrap_or(o.interface.fmu_type()),
+            guid.as_ref().map_or(null(), |g| g.as_ptr()),
             c"file:///nonexistent".as_ptr(),
             &*callbacks,
             0,
-            logging_on as i32,
+            o.logging_on as i32,
         ));
-        Inst { c, interface, log, _callbacks: callbacks }
+        Inst { c, interface: o.interface, log, _callbacks: callbacks }
     }
 
     /// A new co-simulation instance in state Instantiated.

@@ -99,15 +99,31 @@ type Fixed = unsafe extern "C" fn(
     *const c_char,
 );
 
-/// The logger callback.
+/// The recording logger callback.
 pub fn logger() -> sys::fmi2CallbackLogger {
     // SAFETY: see `log_callback`; the FMU always calls it with exactly one vararg.
     Some(unsafe { std::mem::transmute::<Fixed, Variadic>(log_callback as Fixed) })
 }
 
+unsafe extern "C" fn quiet_callback(
+    _env: sys::fmi2ComponentEnvironment,
+    _instance: sys::fmi2String,
+    _status: sys::fmi2Status,
+    _category: sys::fmi2String,
+    _format: sys::fmi2String,
+    _arg: *const c_char,
+) {
+}
+
+/// A logger that records nothing and allocates nothing (for counting the FMU's own heap).
+pub fn quiet_logger() -> sys::fmi2CallbackLogger {
+    // SAFETY: as `logger`.
+    Some(unsafe { std::mem::transmute::<Fixed, Variadic>(quiet_callback as Fixed) })
+}
+
 extern "C" {
-    pub(super) fn calloc(n: usize, size: usize) -> *mut c_void;
-    pub(super) fn free(p: *mut c_void);
+    pub fn calloc(n: usize, size: usize) -> *mut c_void;
+    pub fn free(p: *mut c_void);
 }
 
 /// The GUID, read once.
