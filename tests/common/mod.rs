@@ -51,8 +51,8 @@ pub fn model_description() -> String {
     std::fs::read_to_string(unpacked().join("modelDescription.xml")).expect("modelDescription.xml")
 }
 
-/// Value of `attr` on the element starting at `from` in `xml`.
-fn attribute<'a>(element: &'a str, attr: &str) -> Option<&'a str> {
+/// Value of the attribute `attr` of `element` (the text of one start tag).
+pub fn attribute<'a>(element: &'a str, attr: &str) -> Option<&'a str> {
     let key = format!(" {attr}=\"");
     let start = element.find(&key)? + key.len();
     Some(&element[start..start + element[start..].find('"')?])

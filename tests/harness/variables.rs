@@ -2,7 +2,7 @@
 
 use std::sync::OnceLock;
 
-use crate::common;
+use crate::common::{self, attribute};
 
 /// The get/set functions of a variable.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -44,12 +44,6 @@ impl Var {
     pub fn in_bounds(&self, x: f64) -> bool {
         self.min.is_none_or(|m| x >= m) && self.max.is_none_or(|m| x <= m)
     }
-}
-
-fn attribute<'a>(element: &'a str, attr: &str) -> Option<&'a str> {
-    let key = format!(" {attr}=\"");
-    let start = element.find(&key)? + key.len();
-    Some(&element[start..start + element[start..].find('"')?])
 }
 
 /// Every ScalarVariable of the model description, in order.
