@@ -18,11 +18,13 @@ use std::fmt::Write as _;
 
 pub mod parse;
 pub mod rust_code;
+pub mod states;
 pub mod units;
 pub mod xml;
 
 use parse::*;
 use rust_code::*;
+use states::*;
 use units::*;
 use xml::*;
 
