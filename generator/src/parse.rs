@@ -7,10 +7,10 @@ use super::*;
 // ---------------------------------------------------------------------------------------
 
 pub(crate) struct Elem {
-    name: String,
-    line: usize,
-    attrs: Vec<(String, String)>,
-    children: Vec<Elem>,
+    pub(crate) name: String,
+    pub(crate) line: usize,
+    pub(crate) attrs: Vec<(String, String)>,
+    pub(crate) children: Vec<Elem>,
 }
 
 impl Elem {
