@@ -15,38 +15,82 @@ sizes the buffer to the FMU's real inputs and takes the slope of the segment tha
 at the communication point (after an event: the segment after the jump). Everything else
 (start values, outputs, events at repeated times, the result array) is fmpy's.
 
+`input_signal` builds the input table itself from the FMU's model description: a column
+per Real input, named as there, the ones not given held at their start values.
+
 The file depends only on fmpy and numpy: copy it into your project.
 
-    from fmpy_inputs import simulate_fmu_interpolated
+    from fmpy_inputs import input_signal, simulate_fmu_interpolated
+    table = input_signal("BrakePressureServoValve.fmu", [(0.0, 0.0), (1.5, 0.04), (5.0, 0.04)])
     r = simulate_fmu_interpolated("BrakePressureServoValve.fmu", input=table,
                                   output=["p_brake"], stop_time=5.0, output_interval=1e-3)
 """
 
+from __future__ import annotations
+
 import contextlib
 import ctypes
 import threading
+from collections.abc import Iterator, Sequence
 from math import isclose
+from typing import Any
 
-import numpy as np
 import fmpy
 import fmpy.simulation
+import numpy as np
 from fmpy.fmi2 import _FMU2
+from fmpy.model_description import ModelDescription
 
 _patch_lock = threading.Lock()
+
+
+def model_description_of(fmu: ModelDescription | str) -> ModelDescription:
+    """The model description itself, or read from an FMU file or its extracted directory."""
+    return fmu if isinstance(fmu, ModelDescription) else fmpy.read_model_description(fmu)
+
+
+def real_inputs(fmu: ModelDescription | str) -> dict[str, float]:
+    """{name: start value} of every continuous Real input, in the order of the model
+    description (0 where it declares no start)."""
+    return {
+        v.name: float(v.start or 0.0)
+        for v in model_description_of(fmu).modelVariables
+        if v.causality == "input" and v.type == "Real"
+    }
+
+
+def input_signal(
+    fmu: ModelDescription | str,
+    rows: Sequence[Sequence[float]],
+    columns: Sequence[str] = ("current",),
+    **held: float,
+) -> np.ndarray:
+    """fmpy input table over the FMU's Real inputs: each row is (t, value of each of
+    `columns`), a repeated time being a jump; every other input is held constant at
+    `held[name]` if given, else at its start value."""
+    starts = real_inputs(fmu)
+    unknown = [n for n in (*columns, *held) if n not in starts]
+    if unknown:
+        raise KeyError(f"not a Real input of the FMU: {', '.join(unknown)} (inputs: {', '.join(starts)})")
+    constant = {**starts, **held}
+    table = [(row[0], *(row[1 + columns.index(n)] if n in columns else constant[n] for n in starts)) for row in rows]
+    return np.array(table, dtype=[(n, np.float64) for n in ("time", *starts)])
 
 
 class InterpolatingInput(fmpy.simulation.Input):
     """fmpy's Input, with the first derivatives of the continuous Real inputs set (FMI 2.0
     co-simulation) from the slope of the input table's segment ahead of `time`."""
 
-    def __init__(self, fmu, modelDescription, signals, set_input_derivatives=False):
+    def __init__(
+        self, fmu: _FMU2, modelDescription: ModelDescription, signals: np.ndarray | None, set_input_derivatives: bool = False
+    ) -> None:
         # fmpy's own derivative code stays off; apply() sets them instead.
         super().__init__(fmu, modelDescription, signals, set_input_derivatives=False)
         self.interpolate_inputs = bool(set_input_derivatives) and signals is not None
         if self.interpolate_inputs and not isinstance(fmu, _FMU2):
             raise NotImplementedError("input derivatives are set for FMI 2.0 FMUs only")
 
-    def slope(self, time, table):
+    def slope(self, time: float, table: np.ndarray) -> np.ndarray:
         """d(input)/dt over the segment that starts at `time` (0 before the first and
         after the last sample)."""
         t = self.t
@@ -57,7 +101,7 @@ class InterpolatingInput(fmpy.simulation.Input):
             return np.zeros(table.shape[0])
         return (table[:, i] - table[:, i - 1]) / (t[i] - t[i - 1])
 
-    def apply(self, time, continuous=True, discrete=True, after_event=False):
+    def apply(self, time: float, continuous: bool = True, discrete: bool = True, after_event: bool = False) -> None:
         super().apply(time, continuous=continuous, discrete=discrete, after_event=after_event)
         if not (continuous and self.interpolate_inputs):
             return
@@ -69,7 +113,7 @@ class InterpolatingInput(fmpy.simulation.Input):
 
 
 @contextlib.contextmanager
-def interpolating_inputs():
+def interpolating_inputs() -> Iterator[None]:
     """While active, simulate_fmu(..., set_input_derivatives=True) uses InterpolatingInput.
     It replaces fmpy.simulation.Input for the whole process: one such call at a time."""
     with _patch_lock:
@@ -81,7 +125,7 @@ def interpolating_inputs():
             fmpy.simulation.Input = original
 
 
-def simulate_fmu_interpolated(filename, input, **kwargs):
+def simulate_fmu_interpolated(filename: str, input: np.ndarray, **kwargs: Any) -> np.ndarray:  # noqa: A002
     """fmpy.simulate_fmu(filename, input=input, **kwargs) with the inputs interpolated
     linearly between the samples of `input` (a structured array, time first, a repeated
     time being a jump) instead of held over each communication step."""
