@@ -14,6 +14,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 from fmpy import calloc, extract, free, read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (
     FMU2Slave,
     fmi2CallbackAllocateMemoryTYPE,
@@ -22,6 +23,7 @@ from fmpy.fmi2 import (
     fmi2CallbackLoggerTYPE,
 )
 
+from fmpy_inputs import input_signal, real_inputs
 from metrics import fundamental
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -30,7 +32,6 @@ FMU = os.environ.get("BPSV_FMU", os.path.join(REPO, "target", "fmu", "BrakePress
 INTERFACE = os.path.join(REPO, "modelDescription", "BrakePressureServoValve.xml")
 
 VALVES = {1: "TSBPSV", 2: "prototype"}
-P_SUPPLY = 15e6  # Pa, Table 3
 T_STEP = 0.2  # s, the steps of Figure 8a/b
 SETTLE_RUN = 120.0  # s, run to steady state where the FMU finds no initial equilibrium
 DT = 1e-3  # s, communication step and output interval of the time-domain experiments
@@ -44,12 +45,6 @@ EXPERIMENTS = {
 TITLES = {"step_20mA": "20 mA step", "step_40mA": "40 mA step", "ramp_40mA": "40 mA ramp"}
 # The columns of the reference CSVs, named as in the model description.
 OUTPUTS = ["current", "p_brake", "p_return", "p_pilot", "x_spool", "Q_brake"]
-
-
-def signal(points, p_supply=P_SUPPLY):
-    """fmpy input table from (t, current) corners; the other inputs constant."""
-    rows = [(t, i, p_supply, 0.0) for t, i in points]
-    return np.array(rows, dtype=[(n, np.float64) for n in ("time", "current", "p_supply", "F_load")])
 
 
 def _callbacks(log):
@@ -85,6 +80,8 @@ class Rig:
         self.state_names = [v.name for v in variables if v.causality == "local" and v.derivative is None]
         self.states = [self.vr[n] for n in self.state_names]
         self.derivatives = [v.valueReference for v in variables if v.derivative is not None]
+        # The experiments' supply (Table 3) is the start value of the FMU's input.
+        self.p_supply = real_inputs(self.md)["p_supply"]
         self.messages = []
         self._live_callbacks = None
 
@@ -105,9 +102,9 @@ class Rig:
 
     # --- time-domain experiments through simulate_fmu ----------------------------------
 
-    def simulate(self, points, stop_time, valve=1, params=None, outputs=OUTPUTS, interval=DT, p_supply=P_SUPPLY):
+    def simulate(self, points, stop_time, valve=1, params=None, outputs=OUTPUTS, interval=DT, p_supply=None):
         """simulate_fmu over the input corners `points`, the FMU starting in the
-        equilibrium of its start inputs. Raises FmuRefused with the FMU's message when it
+        equilibrium of its start inputs; `p_supply` held (None: its start value). Raises FmuRefused with the FMU's message when it
         refuses a parameter or stops early."""
         since = len(self.messages)
         start = {"valve": valve, **(params or {})}
@@ -116,14 +113,14 @@ class Rig:
                 self.unzipped,
                 model_description=self.md,
                 fmi_type="CoSimulation",
-                input=signal(points, p_supply),
+                input=input_signal(self.md, points, p_supply=self.supply(p_supply)),
                 start_values=start,
                 output=list(outputs),
                 stop_time=stop_time,
                 output_interval=interval,
                 logger=self._log,
             )
-        except Exception as e:  # fmpy raises on any error status
+        except FMICallException as e:  # an error status of the FMU
             raise FmuRefused(f"{self._last_error(since)} ({type(e).__name__})") from None
         if r["time"][-1] < stop_time - 1e-9:
             raise FmuRefused(f"stopped at t = {r['time'][-1]:.4f} s: {self._last_error(since)}")
@@ -135,8 +132,12 @@ class Rig:
 
     # --- one instance, driven directly --------------------------------------------------
 
-    def instance(self, valve, current, p_supply=P_SUPPLY, params=None, name="rig"):
-        """An initialised slave in the equilibrium at (current, p_supply)."""
+    def supply(self, p_supply):
+        """The supply pressure given, or (None) the start value of the FMU's input."""
+        return self.p_supply if p_supply is None else p_supply
+
+    def instance(self, valve, current, p_supply=None, params=None, name="rig"):
+        """An initialised slave in the equilibrium at (current, p_supply); None: the start supply."""
         since = len(self.messages)
         s = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipped,
                       modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
@@ -151,9 +152,9 @@ class Rig:
                     s.setInteger([self.vr[k]], [int(v)])
                 else:
                     s.setReal([self.vr[k]], [float(v)])
-            s.setReal([self.vr["current"], self.vr["p_supply"]], [current, p_supply])
+            s.setReal([self.vr["current"], self.vr["p_supply"]], [current, self.supply(p_supply)])
             s.exitInitializationMode()
-        except Exception:
+        except FMICallException:
             s.freeInstance()
             raise FmuRefused(self._last_error(since)) from None
         return s
@@ -163,7 +164,7 @@ class Rig:
         s.terminate()
         s.freeInstance()
 
-    def equilibrium(self, valve, current, p_supply=P_SUPPLY, params=None, outputs=("p_brake",)):
+    def equilibrium(self, valve, current, p_supply=None, params=None, outputs=("p_brake",)):
         """Outputs in the equilibrium at `current`: the FMU's initial state. Where the FMU
         finds no initial state there, run to steady state instead: start at 0 mA, step to
         `current`, run 120 s (near the threshold the brake volume settles through the actuator
@@ -184,7 +185,7 @@ class Rig:
         self.release(s)
         return dict(zip(outputs, values)), "initial"
 
-    def linearise(self, valve, current, p_supply=P_SUPPLY, params=None, output="p_brake"):
+    def linearise(self, valve, current, p_supply=None, params=None, output="p_brake"):
         """A, B, C, D of current -> output at the equilibrium, over the active states
         (fmi2GetDirectionalDerivative; inactive line states have all partials 0)."""
         s = self.instance(valve, current, p_supply, params, name="linearise")
