@@ -18,6 +18,7 @@ import tempfile
 
 import numpy as np
 from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -27,7 +28,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 VALVE_FMU = os.environ.get("BPSV_FMU", os.path.join(ROOT, "target", "fmu", "BrakePressureServoValve.fmu"))
 
 
-def build_wheel(out_dir):
+def build_wheel(out_dir: str) -> str:
     """Build Wheel.fmu with pythonfmu, the way its users would."""
     exe = os.path.join(os.path.dirname(sys.executable), "pythonfmu")
     subprocess.run([exe, "build", "-f", os.path.join(ROOT, "cosim", "Wheel.py"), "-d", out_dir],
@@ -35,7 +36,7 @@ def build_wheel(out_dir):
     return os.path.join(out_dir, "Wheel.fmu")
 
 
-def build_antiskid(out_dir):
+def build_antiskid(out_dir: str) -> str:
     """Build AntiSkid.fmu (the controller law of antiskid_law.py) with pythonfmu."""
     exe = os.path.join(os.path.dirname(sys.executable), "pythonfmu")
     here = os.path.join(ROOT, "cosim")
@@ -48,81 +49,108 @@ def build_antiskid(out_dir):
 AntiSkid = AntiSkidLaw
 
 
-def instantiate(path, name):
-    md = read_model_description(path)
-    unzip = extract(path)
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier,
-                    instanceName=name)
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    fmu.instantiate()
-    return fmu, vr, unzip
+VALVE_OUTPUTS = ["p_brake", "y_piston", "v_piston", "Q_brake"]
+WHEEL_OUTPUTS = ["v", "omega", "x", "slip", "wheel_speed", "a_wheel", "F_reaction", "F_reaction_dot",
+                 "F_clamp", "T_brake", "F_tyre", "E_brake", "E_tyre", "E_drag", "E_kin"]
 
 
-def run(h=1e-3, t_end=5.0, v0=70.0, surface=1, valve=1, antiskid=True, wheel_fmu=None,
-        p_supply=15e6, record_every=1, fixed_current=None):
+class Slave:
+    """An instantiated co-simulation FMU with its value references and start values by name,
+    and the directory it was extracted to."""
+
+    def __init__(self, path: str, name: str) -> None:
+        md = read_model_description(path)
+        self.unzipped = extract(path)
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.unzipped,
+                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        self.ref = {v.name: v.valueReference for v in md.modelVariables}
+        self.start = {v.name: v.start for v in md.modelVariables}
+        self.fmu.instantiate()
+
+    def get(self, names: list[str]) -> dict[str, float]:
+        return dict(zip(names, self.fmu.getReal([self.ref[n] for n in names]), strict=True))
+
+    def set(self, values: dict[str, float]) -> None:
+        self.fmu.setReal([self.ref[n] for n in values], list(values.values()))
+
+    def free(self) -> None:
+        """Terminate (if it can still be: not after an error) and free the instance, remove the
+        extracted files."""
+        try:
+            self.fmu.terminate()
+        except FMICallException:
+            pass
+        self.fmu.freeInstance()
+        shutil.rmtree(self.unzipped, ignore_errors=True)
+
+
+def initialise(valve_fmu: Slave, wheel: Slave, valve: int, p_supply: float | None, v0: float, surface: int) -> None:
+    """Both FMUs into their initial state: the valve with no internal load spring (the wheel's
+    springs and stack are the load) and its start supply unless `p_supply` is given, the wheel
+    at the aircraft speed v0 on the runway `surface`."""
+    valve_fmu.fmu.setupExperiment(startTime=0.0)
+    valve_fmu.fmu.enterInitializationMode()
+    valve_fmu.fmu.setInteger([valve_fmu.ref["valve"]], [valve])
+    supply = float(valve_fmu.start["p_supply"]) if p_supply is None else p_supply
+    valve_fmu.set({"actuator.Kg": 0.0, "p_supply": supply, "current": 0.0, "F_load": 500.0})
+    valve_fmu.fmu.exitInitializationMode()
+    wheel.fmu.setupExperiment(startTime=0.0)
+    wheel.fmu.enterInitializationMode()
+    wheel.set({"v0": v0})
+    wheel.fmu.setInteger([wheel.ref["surface"]], [surface])
+    wheel.fmu.exitInitializationMode()
+
+
+def run(h: float = 1e-3, t_end: float = 5.0, v0: float = 70.0, surface: int = 1, valve: int = 1,
+        antiskid: bool = True, wheel_fmu: str | None = None, p_supply: float | None = None, record_every: int = 1,
+        fixed_current: float | None = None) -> dict[str, np.ndarray]:
     """Run the rollout; returns a dict of arrays (time, the wheel's and valve's outputs,
-    the current). fixed_current replaces pilot and anti-skid by a constant current."""
-    tmp = None
+    the current). fixed_current replaces pilot and anti-skid by a constant current;
+    p_supply None keeps the valve's start supply."""
+    build_dir = None
     if wheel_fmu is None:
-        tmp = tempfile.mkdtemp()
-        wheel_fmu = build_wheel(tmp)
-    V, vv, uv = instantiate(VALVE_FMU, "valve")
-    W, wv, uw = instantiate(wheel_fmu, "wheel")
+        build_dir = tempfile.mkdtemp()
+        wheel_fmu = build_wheel(build_dir)
+    valve_fmu = Slave(VALVE_FMU, "valve")
+    wheel = Slave(wheel_fmu, "wheel")
     try:
-        V.setupExperiment(startTime=0.0)
-        V.enterInitializationMode()
-        V.setInteger([vv["valve"]], [valve])
-        V.setReal([vv["actuator.Kg"], vv["p_supply"], vv["current"], vv["F_load"]], [0.0, p_supply, 0.0, 500.0])
-        V.exitInitializationMode()
-        W.setupExperiment(startTime=0.0)
-        W.enterInitializationMode()
-        W.setReal([wv["v0"]], [v0])
-        W.setInteger([wv["surface"]], [surface])
-        W.exitInitializationMode()
-
-        vout = ["p_brake", "y_piston", "v_piston", "Q_brake"]
-        wout = ["v", "omega", "x", "slip", "wheel_speed", "a_wheel", "F_reaction", "F_reaction_dot",
-                "F_clamp", "T_brake", "F_tyre", "E_brake", "E_tyre", "E_drag", "E_kin"]
-        vref = [vv[n] for n in vout]
-        wref = [wv[n] for n in wout]
-        ctl = AntiSkid()
+        initialise(valve_fmu, wheel, valve, p_supply, v0, surface)
+        controller = AntiSkid()
         n = int(round(t_end / h))
         rows = []
-        y = dict(zip(vout, V.getReal(vref)))
-        w = dict(zip(wout, W.getReal(wref)))
+        valve_out = valve_fmu.get(VALVE_OUTPUTS)
+        wheel_out = wheel.get(WHEEL_OUTPUTS)
         t = 0.0
         for k in range(n + 1):
             t = k * h
-            i_cmd = ctl(t, h, w["slip"], w["a_wheel"], w["v"]) if antiskid else ctl.pedal(t)
+            if antiskid:
+                i_cmd = controller(t, h, wheel_out["slip"], wheel_out["a_wheel"], wheel_out["v"])
+            else:
+                i_cmd = controller.pedal(t)
             if fixed_current is not None:  # open loop, as in the SSP run
                 i_cmd = fixed_current
             if k % record_every == 0:
-                rows.append([t, i_cmd] + [y[c] for c in vout] + [w[c] for c in wout])
-            if k == n or w["v"] <= 0.0:
+                rows.append([t, i_cmd] + [valve_out[c] for c in VALVE_OUTPUTS] + [wheel_out[c] for c in WHEEL_OUTPUTS])
+            if k == n or wheel_out["v"] <= 0.0:
                 break
-            W.setReal([wv["p_brake"], wv["y_piston"], wv["v_piston"]], [y["p_brake"], y["y_piston"], y["v_piston"]])
-            W.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-            w = dict(zip(wout, W.getReal(wref)))
-            V.setReal([vv["current"], vv["F_load"]], [i_cmd, w["F_reaction"]])
-            V.setRealInputDerivatives([vv["F_load"]], [1], [w["F_reaction_dot"]])
-            V.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-            y = dict(zip(vout, V.getReal(vref)))
-        names = ["time", "current"] + vout + wout
-        arr = np.array(rows)
-        return {nm: arr[:, j] for j, nm in enumerate(names)}
+            wheel.set({name: valve_out[name] for name in ("p_brake", "y_piston", "v_piston")})
+            wheel.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            wheel_out = wheel.get(WHEEL_OUTPUTS)
+            valve_fmu.set({"current": i_cmd, "F_load": wheel_out["F_reaction"]})
+            valve_fmu.fmu.setRealInputDerivatives([valve_fmu.ref["F_load"]], [1], [wheel_out["F_reaction_dot"]])
+            valve_fmu.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            valve_out = valve_fmu.get(VALVE_OUTPUTS)
+        names = ["time", "current"] + VALVE_OUTPUTS + WHEEL_OUTPUTS
+        table = np.array(rows)
+        return {name: table[:, j] for j, name in enumerate(names)}
     finally:
-        for f in (V, W):
-            try:
-                f.terminate()
-            except Exception:
-                pass
-            f.freeInstance()
-        for d in (uv, uw, tmp):
-            if d:
-                shutil.rmtree(d, ignore_errors=True)
+        for slave in (valve_fmu, wheel):
+            slave.free()
+        if build_dir:
+            shutil.rmtree(build_dir, ignore_errors=True)
 
 
-def main():
+def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--surface", type=int, default=1)
     ap.add_argument("--valve", type=int, default=1)
@@ -130,8 +158,9 @@ def main():
     ap.add_argument("--t-end", type=float, default=10.0)
     ap.add_argument("--h", type=float, default=1e-3)
     ap.add_argument("--no-antiskid", action="store_true")
-    a = ap.parse_args()
-    r = run(h=a.h, t_end=a.t_end, v0=a.v0, surface=a.surface, valve=a.valve, antiskid=not a.no_antiskid)
+    args = ap.parse_args()
+    r = run(h=args.h, t_end=args.t_end, v0=args.v0, surface=args.surface, valve=args.valve,
+            antiskid=not args.no_antiskid)
     t = r["time"]
     for tt in np.linspace(0, t[-1], 11):
         j = np.searchsorted(t, tt)
@@ -139,9 +168,9 @@ def main():
         print(f"t={t[j]:6.3f} v={r['v'][j]:6.2f} ws={r['wheel_speed'][j]:6.2f} slip={r['slip'][j]:6.3f} "
               f"i={r['current'][j]*1e3:5.1f}mA pb={r['p_brake'][j]/1e6:6.3f}MPa y={r['y_piston'][j]*1e3:5.2f}mm "
               f"Fr={r['F_reaction'][j]:7.0f}N x={r['x'][j]:7.1f}m")
-    dE = r["E_kin"][0] - r["E_kin"][-1]
-    diss = r["E_brake"][-1] + r["E_tyre"][-1] + r["E_drag"][-1]
-    print(f"energy: lost {dE:.1f} J, dissipated {diss:.1f} J, rel. error {(dE - diss) / dE:.2e}")
+    lost = r["E_kin"][0] - r["E_kin"][-1]
+    dissipated = r["E_brake"][-1] + r["E_tyre"][-1] + r["E_drag"][-1]
+    print(f"energy: lost {lost:.1f} J, dissipated {dissipated:.1f} J, rel. error {(lost - dissipated) / lost:.2e}")
 
 
 if __name__ == "__main__":
