@@ -24,24 +24,28 @@ section.
 import os
 import sys
 import time
+from typing import Any
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(os.path.dirname(HERE), "validation", "independent"))
-from model import Model  # noqa: E402
+from model import Model, read_inputs  # noqa: E402
 
-P_SUPPLY = 15e6
+P_SUPPLY = read_inputs()["p_supply"]  # Pa, the start value of the input (Table 3)
 RTOL = 1e-6
 RTOL_REF = 1e-10
 RTOL_GRID = [1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 3e-7, 1e-7, 3e-8, 1e-8]
 METRIC_DT = 1e-3  # the error is taken at the 1 ms output points
 BDF_POINTS = 3  # BDF: at most this many grid points per problem, 1e-6 included
 BDF_BUDGET = 60.0  # BDF: no further run once this many seconds are spent on a problem
+Pieces = list[tuple[float, float, float, float]]  # (t0, t1, i0, i1), the current linear within each
 
 
-def run(m, x0, pieces, dt, method, rtol):
+def run(
+    m: Model, x0: np.ndarray, pieces: Pieces, dt: float | None, method: str, rtol: float
+) -> dict[str, Any]:
     """Integrate over (t0, t1, i0, i1) pieces (current linear within each), output every dt
     (None: only the end). Returns a dict: wall seconds, nfev, njev, nlu and p_brake at the
     metric's points (every 1 ms, one point per time, or only the end if dt is None)."""
@@ -54,10 +58,10 @@ def run(m, x0, pieces, dt, method, rtol):
     for k, (t0, t1, i0, i1) in enumerate(pieces):
         slope = (i1 - i0) / (t1 - t0)
 
-        def fun(t, y, t0=t0, i0=i0, slope=slope):
+        def fun(t: float, y: np.ndarray, t0: float = t0, i0: float = i0, slope: float = slope) -> list[float]:
             return m.rhs(t, y, i0 + slope * (t - t0), P_SUPPLY)
 
-        def jac(t, y, t0=t0, i0=i0, slope=slope):
+        def jac(t: float, y: np.ndarray, t0: float = t0, i0: float = i0, slope: float = slope) -> np.ndarray:
             return m.jacobian(t, y, i0 + slope * (t - t0), P_SUPPLY)
 
         t_eval = None
@@ -80,7 +84,7 @@ def run(m, x0, pieces, dt, method, rtol):
     return dict(rtol=rtol, wall=wall, nfev=nfev, njev=njev, nlu=nlu, pb=np.asarray(m.outputs(y)["p_brake"], float))
 
 
-def read_fmu(path):
+def read_fmu(path: str) -> dict[str, float]:
     vals = {}
     with open(path) as f:
         for line in f:
@@ -90,15 +94,15 @@ def read_fmu(path):
     return vals
 
 
-def fmt_rtol(r):
+def fmt_rtol(r: float) -> str:
     return f"{r:.0e}".replace("e-0", "e-")
 
 
-def fmt_ratio(r):
+def fmt_ratio(r: float) -> str:
     return f"{r:.0f}" if r >= 10 else f"{r:.1f}"
 
 
-def main():
+def main() -> None:
     fmu = read_fmu(sys.argv[1])
     quick = "--quick" in sys.argv
     reps = 1 if quick else 3  # Radau: best of reps; BDF (10-20 s a run) always once
@@ -118,13 +122,13 @@ def main():
     # one call to 3 s, and its 1 ms points those of the 0.1 ms problem.
     refs = {}
 
-    def reference(pieces):
+    def reference(pieces: Pieces) -> np.ndarray:
         key = repr(pieces)
         if key not in refs:
             refs[key] = run(m, x0, pieces, METRIC_DT, "Radau", RTOL_REF)["pb"]
         return refs[key]
 
-    def error(r, pieces, dt):
+    def error(r: dict[str, Any], pieces: Pieces, dt: float | None) -> float:
         ref = reference(pieces)
         if dt is None:
             ref = ref[-1:]
@@ -169,7 +173,11 @@ def main():
         fmu_ms = f"{t_fmu * 1e3:.3f}" if t_fmu else "-"
         fmu_err = f"{e_fmu:.3g}" if e_fmu is not None else "-"
 
-        def row(method, r, label):
+        # The helpers are called within their iteration: the loop's values bound as defaults.
+        def row(
+            method: str, r: dict[str, Any], label: str, name: str = name, t_fmu: float | None = t_fmu,
+            fmu_ms: str = fmu_ms, fmu_err: str = fmu_err,
+        ) -> None:
             ratio = fmt_ratio(r["wall"] / t_fmu) if t_fmu else "-"
             print(
                 f"| {name} | {method} | {fmt_rtol(r['rtol'])} {label} | {r['err']:.3g} | {r['wall'] * 1e3:.1f} | "
@@ -177,11 +185,13 @@ def main():
             )
             sys.stdout.flush()
 
-        def note(method, text):
+        def note(method: str, text: str, name: str = name, fmu_ms: str = fmu_ms, fmu_err: str = fmu_err) -> None:
             print(f"| {name} | {method} | {text} | | | | | | {fmu_ms} | {fmu_err} | |")
             sys.stdout.flush()
 
-        def timed(method, rtol, n):
+        def timed(
+            method: str, rtol: float, n: int, pieces: Pieces = pieces, dt: float | None = dt
+        ) -> dict[str, Any]:
             best = None
             for _ in range(n):
                 r = run(m, x0, pieces, dt, method, rtol)

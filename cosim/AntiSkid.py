@@ -9,6 +9,8 @@ current (the valve's input). doStep(t, h) evaluates the law at t with the inputs
 the step and sets current for the step t to t + h; the pilot's demand is a function of the
 communication time.
 """
+from typing import Any
+
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
 
 from antiskid_law import AntiSkidLaw
@@ -18,7 +20,7 @@ class AntiSkid(Fmi2Slave):
     author = "brake pressure servo valve project"
     description = "Slip-based anti-skid controller with pilot demand ramp"
 
-    def __init__(self, **kwargs):
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         self.slip = 0.0
         self.a_wheel = 0.0
@@ -36,14 +38,14 @@ class AntiSkid(Fmi2Slave):
         self.register_variable(Real("current", causality=Fmi2Causality.output))
         self.register_variable(Real("bias", causality=Fmi2Causality.output))
 
-    def exit_initialization_mode(self):
+    def exit_initialization_mode(self) -> None:
         for name in AntiSkidLaw.PARAMETERS:
             setattr(self.law, name, float(getattr(self, name)))
         self.law.reset()
         self.bias = self.law.bias
         self.current = 0.0
 
-    def do_step(self, current_time, step_size):
+    def do_step(self, current_time: float, step_size: float) -> bool:
         self.current = self.law(current_time, step_size, self.slip, self.a_wheel, self.v)
         self.bias = self.law.bias
         return True

@@ -13,6 +13,7 @@ aerodynamic drag. The energies dissipated by the brake, in tyre slip and by drag
 integrated with the states (RK4 substeps), so an energy balance can be checked.
 """
 import math
+from typing import Any
 
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
 
@@ -24,7 +25,7 @@ class Wheel(Fmi2Slave):
     author = "brake pressure servo valve project"
     description = "Braked main-gear wheel, brake stack, tyre and aircraft share"
 
-    def __init__(self, **kwargs):
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         # inputs
         self.p_brake = 0.0
@@ -83,12 +84,12 @@ class Wheel(Fmi2Slave):
                      "wheel_speed", "a_wheel", "E_kin"):
             self.register_variable(Real(name, causality=Fmi2Causality.output))
 
-    def exit_initialization_mode(self):
+    def exit_initialization_mode(self) -> None:
         self.v = self.v0
         self.omega = self.v0 / self.R
         self._outputs(0.0)
 
-    def _clamp(self):
+    def _clamp(self) -> tuple[float, float]:
         pen = self.y_piston - self.clearance
         if pen > 0.0:
             f = self.k_stack * pen + self.d_stack * self.v_piston
@@ -99,12 +100,12 @@ class Wheel(Fmi2Slave):
             f, df = 0.0, 0.0
         return f, df
 
-    def _mu(self, s):
+    def _mu(self, s: float) -> float:
         c1, c2, c3 = BURCKHARDT[int(self.surface)]
         a = abs(s)
         return math.copysign(c1 * (1.0 - math.exp(-c2 * a)) - c3 * a, s)
 
-    def _rhs(self, v, omega, Fc):
+    def _rhs(self, v: float, omega: float, Fc: float) -> tuple[float, ...]:
         ve = max(v, self.v_min)
         s = (v - omega * self.R) / ve
         Ft = self._mu(s) * self.m * self.g
@@ -119,20 +120,20 @@ class Wheel(Fmi2Slave):
         domega = (Ft * self.R - Tb) / self.J
         return dv, domega, v, Tb * omega, Ft * (v - omega * self.R), Fd * v, s, Ft, Tb
 
-    def do_step(self, current_time, step_size):
+    def do_step(self, current_time: float, step_size: float) -> bool:
         Fc, _ = self._clamp()
         n = max(1, math.ceil(step_size / self.h_max - 1e-9))
         h = step_size / n
         y = [self.v, self.omega, self.x, self.E_brake, self.E_tyre, self.E_drag]
         for _ in range(n):
             k1 = self._rhs(y[0], y[1], Fc)[:6]
-            y2 = [a + 0.5 * h * b for a, b in zip(y, k1)]
+            y2 = [a + 0.5 * h * b for a, b in zip(y, k1, strict=True)]
             k2 = self._rhs(y2[0], y2[1], Fc)[:6]
-            y3 = [a + 0.5 * h * b for a, b in zip(y, k2)]
+            y3 = [a + 0.5 * h * b for a, b in zip(y, k2, strict=True)]
             k3 = self._rhs(y3[0], y3[1], Fc)[:6]
-            y4 = [a + h * b for a, b in zip(y, k3)]
+            y4 = [a + h * b for a, b in zip(y, k3, strict=True)]
             k4 = self._rhs(y4[0], y4[1], Fc)[:6]
-            y = [a + h / 6.0 * (b + 2 * c + 2 * d + e) for a, b, c, d, e in zip(y, k1, k2, k3, k4)]
+            y = [a + h / 6.0 * (b + 2 * c + 2 * d + e) for a, b, c, d, e in zip(y, k1, k2, k3, k4, strict=True)]
             if y[0] < 0.0:
                 y[0] = 0.0
             if y[1] < 0.0:
@@ -141,7 +142,7 @@ class Wheel(Fmi2Slave):
         self._outputs(Fc)
         return True
 
-    def _outputs(self, Fc_step):
+    def _outputs(self, Fc_step: float) -> None:
         Fc, dFc = self._clamp()
         out = self._rhs(self.v, self.omega, Fc)
         self.a_wheel = out[1] * self.R

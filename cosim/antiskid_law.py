@@ -12,21 +12,22 @@ class AntiSkidLaw:
     PARAMETERS = ("i_max", "s_target", "s_release", "k_i", "k_p", "a_release", "t_hold",
                   "t_pedal", "v_off")
 
-    def __init__(self, i_max=0.04, s_target=0.12, s_release=0.2, k_i=0.6, k_p=0.1,
-                 a_release=30.0, t_hold=0.02, t_pedal=0.3, v_off=3.0):
+    def __init__(self, i_max: float = 0.04, s_target: float = 0.12, s_release: float = 0.2, k_i: float = 0.6,
+                 k_p: float = 0.1, a_release: float = 30.0, t_hold: float = 0.02, t_pedal: float = 0.3,
+                 v_off: float = 3.0) -> None:
         self.i_max, self.s_target, self.s_release = i_max, s_target, s_release
         self.k_i, self.k_p, self.a_release, self.t_hold = k_i, k_p, a_release, t_hold
         self.t_pedal, self.v_off = t_pedal, v_off
         self.reset()
 
-    def reset(self):
+    def reset(self) -> None:
         self.bias = self.i_max
         self.t_release_end = -1.0
 
-    def pedal(self, t):
+    def pedal(self, t: float) -> float:
         return self.i_max * min(1.0, t / self.t_pedal)  # the pilot's brake application
 
-    def __call__(self, t, h, slip, a_wheel, v):
+    def __call__(self, t: float, h: float, slip: float, a_wheel: float, v: float) -> float:
         """The current for the step from t to t + h, from the wheel's slip, deceleration
         and the aircraft speed at t; advances the bias and the release timer."""
         pedal = self.pedal(t)

@@ -9,6 +9,7 @@ import tempfile
 import time
 
 import matplotlib
+
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
@@ -21,7 +22,7 @@ NAMES = {1: "TSBPSV", 2: "prototype"}
 SURF = {1: "dry", 2: "wet"}
 
 
-def summary(r):
+def summary(r: dict[str, np.ndarray]) -> dict[str, float]:
     t = r["time"]
     j = np.argmax(r["v"] < 0.1) if (r["v"] < 0.1).any() else len(t) - 1
     lost = r["E_kin"][0] - r["E_kin"][j]
@@ -32,7 +33,7 @@ def summary(r):
                 E_brake=r["E_brake"][j], err=(lost - diss) / lost)
 
 
-def main():
+def main() -> None:
     os.makedirs(OUT, exist_ok=True)
     wheel = master.build_wheel(tempfile.mkdtemp())
     lines = ["# Rollouts from 70 m/s (cosim/rollout.py)", "",

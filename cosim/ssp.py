@@ -24,14 +24,14 @@ import master  # noqa: E402
 VALVE_TO_WHEEL = ["p_brake", "y_piston", "v_piston"]
 
 
-def connector(name, kind):
+def connector(name: str, kind: str) -> str:
     return f'        <ssd:Connector name="{name}" kind="{kind}"><ssc:Real/></ssd:Connector>\n'
 
 
 WHEEL_TO_ANTISKID = ["slip", "a_wheel", "v"]
 
 
-def component(name, fmu, inputs, outputs):
+def component(name: str, fmu: str, inputs: list[str], outputs: list[str]) -> str:
     conns = "".join(connector(n, "input") for n in inputs) + "".join(connector(n, "output") for n in outputs)
     return f"""      <ssd:Component name="{name}" source="resources/{fmu}" type="application/x-fmu-sharedlibrary">
         <ssd:Connectors>
@@ -40,12 +40,12 @@ def component(name, fmu, inputs, outputs):
 """
 
 
-def connection(a, ca, b, cb):
+def connection(a: str | None, ca: str, b: str | None, cb: str) -> str:
     start = f'startElement="{a}" ' if a else ""
     return f'      <ssd:Connection {start}startConnector="{ca}" endElement="{b}" endConnector="{cb}"/>\n'
 
 
-def ssd(closed=False):
+def ssd(closed: bool = False) -> str:
     """The system: valve and wheel, the current from the system input (open loop) or from
     the anti-skid component fed by the wheel (closed loop)."""
     name = "BrakeRolloutAntiSkid" if closed else "BrakeRollout"
@@ -75,7 +75,9 @@ def ssd(closed=False):
 """
 
 
-def build_ssp(out_dir, wheel_fmu=None, antiskid_fmu=None, closed=False):
+def build_ssp(
+    out_dir: str, wheel_fmu: str | None = None, antiskid_fmu: str | None = None, closed: bool = False
+) -> str:
     """Pack the SSP; closed=True adds the anti-skid FMU (built here unless given)."""
     wheel_fmu = wheel_fmu or master.build_wheel(out_dir)
     path = os.path.join(out_dir, "BrakeRolloutAntiSkid.ssp" if closed else "BrakeRollout.ssp")
@@ -88,7 +90,9 @@ def build_ssp(out_dir, wheel_fmu=None, antiskid_fmu=None, closed=False):
     return path
 
 
-def run_ssp(ssp, current=0.02, v0=30.0, surface=1, t_end=3.0, h=1e-3):
+def run_ssp(
+    ssp: str, current: float = 0.02, v0: float = 30.0, surface: int = 1, t_end: float = 3.0, h: float = 1e-3
+) -> np.ndarray:
     """Run either package; current is the system input of the open-loop one (ignored by
     the closed-loop one, which has no system input). The result's row at time t holds the
     outputs after the step from t to t + h (fmpy records them so)."""
@@ -105,7 +109,7 @@ def run_ssp(ssp, current=0.02, v0=30.0, surface=1, t_end=3.0, h=1e-3):
                         input={"current": lambda t: current})
 
 
-def main():
+def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--current", type=float, default=0.02)
     ap.add_argument("--closed", action="store_true", help="closed loop with the anti-skid FMU")

@@ -25,10 +25,15 @@ import os
 import shutil
 import sys
 import time
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, NoReturn
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
-from scipy.optimize import least_squares
+from scipy.optimize import OptimizeResult, least_squares
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
@@ -39,11 +44,11 @@ CORRELATION_WARNING = 0.95
 
 
 class Parser(argparse.ArgumentParser):
-    def error(self, message):
+    def error(self, message: str) -> NoReturn:
         raise C.InputError(message)
 
 
-def parse_args(argv):
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap = Parser(prog="calibrate", description="Fit FMU parameters to rig data and step-metric targets.")
     ap.add_argument("--data", action="append", default=[], metavar="RIG.csv", help="a rig file (repeatable)")
     ap.add_argument("--fit", action="append", required=True, metavar="NAME[,NAME...]", help="parameters to fit")
@@ -60,7 +65,9 @@ def parse_args(argv):
     return args
 
 
-def fitted_parameters(args, model):
+def fitted_parameters(
+    args: argparse.Namespace, model: C.Model
+) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Names, start vector, bounds and scales of the fitted parameters."""
     names = [n.strip() for item in args.fit for n in item.split(",") if n.strip()]
     if not names or len(set(names)) != len(names):
@@ -75,17 +82,17 @@ def fitted_parameters(args, model):
                 raise C.InputError(f"--start: {n} is not fitted (name it in --fit)")
             start[n] = model.check_value(n, v, "--start")
     x0 = np.array([start[n] for n in names])
-    lower, upper = (np.array(b) for b in zip(*(model.bounds(n) for n in names)))
+    lower, upper = (np.array(b) for b in zip(*(model.bounds(n) for n in names), strict=True))
     span = np.where(np.isfinite(upper - lower), upper - lower, 1.0)
     scale = np.where(x0 != 0, np.abs(x0), np.where(np.abs(upper) < np.inf, 1e-3 * span, 1.0))
     return names, x0, lower, upper, scale
 
 
-def progress_printer():
+def progress_printer() -> Callable[..., None]:
     """Prints one line per iteration; on a terminal the line is overwritten."""
     tty = sys.stdout.isatty()
 
-    def show(line, final=False):
+    def show(line: str, final: bool = False) -> None:
         if tty:
             print("\r" + line.ljust(100), end="\n" if final else "", flush=True)
         else:
@@ -93,12 +100,19 @@ def progress_printer():
     return show
 
 
-def fit(evaluator, x0, lower, upper, scale, max_evaluations):
+def fit(
+    evaluator: C.Evaluator,
+    x0: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    scale: np.ndarray,
+    max_evaluations: int,
+) -> tuple[OptimizeResult, np.ndarray]:
     """least_squares from x0 with the parallel Jacobian; the start point must simulate."""
     names, show = evaluator.problem.names, progress_printer()
     cache = {}
 
-    def residual(x):
+    def residual(x: np.ndarray) -> np.ndarray:
         key = x.tobytes()
         if key not in cache:
             r = evaluator.many([x])[0]
@@ -108,9 +122,9 @@ def fit(evaluator, x0, lower, upper, scale, max_evaluations):
 
     iteration, last = [0], {}
 
-    def jac(x):
+    def jac(x: np.ndarray) -> np.ndarray:
         r0 = residual(x)
-        values = " ".join(f"{n}={v:.6g}" for n, v in zip(names, x))
+        values = " ".join(f"{n}={v:.6g}" for n, v in zip(names, x, strict=True))
         show(f"iteration {iteration[0]}: {evaluator.evaluations} evaluations, cost {0.5 * r0 @ r0:.6g}, {values}")
         iteration[0] += 1
         last["x"], last["J"] = x.copy(), C.jacobian(evaluator, x, r0, scale, lower, upper)
@@ -134,7 +148,7 @@ class StartFailed(Exception):
 
 # --- reporting -----------------------------------------------------------------------------
 
-def report_parameters(model, names, x0, x, st):
+def report_parameters(model: C.Model, names: list[str], x0: np.ndarray, x: np.ndarray, st: dict[str, Any]) -> None:
     """Name, unit, start, fitted and the 95 % interval (or 'not identifiable')."""
     print(f"\n{'parameter':<24} {'unit':<10} {'start':>14} {'fitted':>16}   95 % interval")
     for k, n in enumerate(names):
@@ -149,7 +163,7 @@ def report_parameters(model, names, x0, x, st):
         print("(intervals with the targets' tolerances taken as standard deviations)")
 
 
-def report_correlations(names, st):
+def report_correlations(names: list[str], st: dict[str, Any]) -> None:
     """The correlation matrix and a warning for each pair above CORRELATION_WARNING."""
     corr, n = st["corr"], len(names)
     if n < 2:
@@ -164,18 +178,18 @@ def report_correlations(names, st):
                       f"(correlation {corr[i, j]:.3f})")
 
 
-def report_residuals(model, experiments, fitted):
+def report_residuals(model: C.Model, experiments: list[C.Experiment], fitted: list[dict[str, Any]]) -> None:
     """Residual rms per file and output, in the output's unit and relative to its range."""
     if not experiments:
         return
     print(f"\n{'file':<24} {'output':<12} {'rms':>12} {'unit':<6} {'rms / range':>12}")
-    for exp, y in zip(experiments, fitted):
+    for exp, y in zip(experiments, fitted, strict=True):
         for o, meas in exp.measured.items():
             rms = float(np.sqrt(np.mean((y[o] - meas) ** 2)))
             print(f"{exp.name:<24} {o:<12} {rms:>12.5g} {model.unit(o):<6} {rms / exp.range[o]:>12.3e}")
 
 
-def report_targets(problem, start, fitted):
+def report_targets(problem: C.Problem, start: list[dict[str, Any]], fitted: list[dict[str, Any]]) -> None:
     """Each target: value, tolerance, achieved at the start and after the fit."""
     if not problem.targets:
         return
@@ -190,7 +204,7 @@ def report_targets(problem, start, fitted):
 
 # --- files ---------------------------------------------------------------------------------
 
-def write_ssv(path, model, names, x):
+def write_ssv(path: str, model: C.Model, names: list[str], x: np.ndarray) -> None:
     """SSP 1.0 System Structure Parameter Values: the fitted parameters with their units."""
     units = [u for u in dict.fromkeys(model.unit(n) for n in names) if u in model.units]
     lines = ['<?xml version="1.0" encoding="UTF-8"?>',
@@ -198,7 +212,7 @@ def write_ssv(path, model, names, x):
              '    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" version="1.0"'
              f' name={quoteattr(os.path.splitext(os.path.basename(path))[0])}>',
              "  <ssv:Parameters>"]
-    for n, v in zip(names, x):
+    for n, v in zip(names, x, strict=True):
         unit = f" unit={quoteattr(model.unit(n))}" if model.unit(n) in units else ""
         lines.append(f"    <ssv:Parameter name={quoteattr(n)}><ssv:Real value=\"{float(v)!r}\"{unit}/></ssv:Parameter>")
     lines.append("  </ssv:Parameters>")
@@ -215,22 +229,24 @@ def write_ssv(path, model, names, x):
         f.write("\n".join(lines) + "\n")
 
 
-def curve_path(out, exp):
+def curve_path(out: str, exp: C.Experiment) -> str:
     return f"{os.path.splitext(out)[0]}.{exp.name}.csv"
 
 
-def write_curves(out, experiments, fitted):
+def write_curves(out: str, experiments: list[C.Experiment], fitted: list[dict[str, Any]]) -> None:
     """For each rig file: time, the measured outputs and the fitted ones (name_fitted)."""
-    for exp, y in zip(experiments, fitted):
+    for exp, y in zip(experiments, fitted, strict=True):
         cols = ["time"] + [c for o in exp.measured for c in (o, o + "_fitted")]
         data = [exp.time] + [a for o in exp.measured for a in (exp.measured[o], y[o])]
         with open(curve_path(out, exp), "w") as f:
             f.write(",".join(cols) + "\n")
-            for row in zip(*data):
+            for row in zip(*data, strict=True):
                 f.write(",".join(repr(float(v)) for v in row) + "\n")
 
 
-def plot(path, model, problem, start, fitted):
+def plot(
+    path: str, model: C.Model, problem: C.Problem, start: list[dict[str, Any]], fitted: list[dict[str, Any]]
+) -> None:
     """Measured against fitted, one panel per file and output; the step responses of the targets."""
     import matplotlib
     matplotlib.use("Agg")
@@ -239,7 +255,7 @@ def plot(path, model, problem, start, fitted):
     panels = [(k, o) for k, e in enumerate(problem.experiments) for o in e.measured]
     panels += [(len(problem.experiments) + k, None) for k in range(len(problem.steps))]
     fig, axes = plt.subplots(len(panels), 1, figsize=(8, 2.8 * len(panels)), squeeze=False)
-    for ax, (task, output) in zip(axes[:, 0], panels):
+    for ax, (task, output) in zip(axes[:, 0], panels, strict=True):
         if output is not None:
             plot_data(ax, model, problem.experiments[task], output, start[task], fitted[task])
         else:
@@ -249,11 +265,13 @@ def plot(path, model, problem, start, fitted):
     plt.close(fig)
 
 
-def scaled(model, name):
+def scaled(model: C.Model, name: str) -> tuple[float, str]:
     return (1e-6, "MPa") if model.unit(name) == "Pa" else (1.0, model.unit(name))
 
 
-def plot_data(ax, model, exp, output, start, fitted):
+def plot_data(
+    ax: "Axes", model: C.Model, exp: C.Experiment, output: str, start: dict[str, Any], fitted: dict[str, Any]
+) -> None:
     f, unit = scaled(model, output)
     ax.plot(exp.time, exp.measured[output] * f, ".", ms=2, color="0.5", label="measured")
     ax.plot(exp.time, start[output] * f, "--", lw=1, label="start")
@@ -262,12 +280,12 @@ def plot_data(ax, model, exp, output, start, fitted):
     ax.legend(fontsize=8)
 
 
-def plot_targets(ax, problem, k, start, fitted):
+def plot_targets(ax: "Axes", problem: C.Problem, k: int, start: dict[str, Any], fitted: dict[str, Any]) -> None:
     targets = [t for t in problem.targets if t.experiment == problem.steps[k]]
     for o in dict.fromkeys(t.output for t in targets):
         ax.plot(start["time"], start[o] * 1e-6, "--", lw=1, label=f"{o} start")
         ax.plot(fitted["time"], fitted[o] * 1e-6, lw=1.2, label=f"{o} fitted")
-    text = "; ".join(f"{t.metric} {a:.4g} (target {t.value:.4g})" for t, a in zip(targets, fitted["achieved"]))
+    text = "; ".join(f"{t.metric} {a:.4g} (target {t.value:.4g})" for t, a in zip(targets, fitted["achieved"], strict=True))
     e = dict(problem.steps[k])
     ax.set_xlim(max(0.0, e["t_step"] - 0.05), min(e["t_end"], e["t_step"] + 0.5))
     ax.set(title=f"{targets[0].label().split(', ', 1)[1]}: {text}", xlabel="time [s]", ylabel="[MPa]")
@@ -277,7 +295,9 @@ def plot_targets(ax, problem, k, start, fitted):
 
 # --- main ----------------------------------------------------------------------------------
 
-def setup(args):
+def setup(
+    args: argparse.Namespace,
+) -> tuple[C.Model, C.Problem, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     model = C.Model(args.fmu)
     names, x0, lower, upper, scale = fitted_parameters(args, model)
     experiments = [C.read_rig(p, model, names) for p in args.data]
@@ -285,11 +305,11 @@ def setup(args):
     return model, C.Problem(names, experiments, targets), x0, lower, upper, scale
 
 
-def curves(sim, problem, x):
+def curves(sim: C.Simulator, problem: C.Problem, x: np.ndarray) -> list[dict[str, Any]]:
     return [problem.residual(sim, k, x)[1] for k in range(problem.tasks())]
 
 
-def run(args):
+def run(args: argparse.Namespace) -> None:
     model, problem, x0, lower, upper, scale = setup(args)
     unzipped = C.extract_fmu(args.fmu)
     report = lambda line: print(line, file=sys.stderr, flush=True)  # noqa: E731
@@ -321,7 +341,7 @@ def run(args):
           "".join(f", {curve_path(args.out, e)}" for e in problem.experiments))
 
 
-def main(argv=None):
+def main(argv: list[str] | None = None) -> int:
     try:
         run(parse_args(sys.argv[1:] if argv is None else argv))
     except C.InputError as e:

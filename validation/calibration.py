@@ -10,12 +10,16 @@ calibrate.py prints it and exits with code 2.
 import math
 import os
 import tomllib
+from collections.abc import Callable, Collection, Sequence
 from concurrent.futures import ProcessPoolExecutor
+from typing import Any
 
 import numpy as np
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
+from fmpy.model_description import ScalarVariable
 
+from fmpy_inputs import input_signal
 from metrics import step_figures
 
 METRICS = {  # target metric -> key of metrics.step_figures
@@ -26,8 +30,10 @@ METRICS = {  # target metric -> key of metrics.step_figures
     "steady_pressure": "steady",
 }
 # Keys of a [[target]] other than parameter names, with their defaults (None: required).
-TARGET_KEYS = {"current": None, "metric": None, "value": None, "tolerance": None, "p_supply": 15e6,
+# The inputs of HELD_INPUTS default to the FMU's start value.
+TARGET_KEYS = {"current": None, "metric": None, "value": None, "tolerance": None,
                "t_step": 0.2, "t_end": 3.0, "interval": 1e-3, "output": "p_brake"}
+HELD_INPUTS = ("p_supply",)  # inputs a target may set, held over its step
 STEADY_TAIL = 0.1  # C(inf): mean of the last 10 % of the samples after the step
 FD_STEP = 1e-3  # relative forward-difference step of the Jacobian
 FAILED = 1e3  # residual norm of an experiment whose simulation failed
@@ -47,7 +53,7 @@ class Model:
     """The FMU's interface from its modelDescription.xml: variables by name, the real
     parameters, inputs and outputs, units."""
 
-    def __init__(self, fmu):
+    def __init__(self, fmu: str) -> None:
         if not os.path.isfile(fmu):
             raise InputError(f"{fmu}: no such FMU (build it with `cargo xtask fmu`)")
         self.fmu = fmu
@@ -57,20 +63,20 @@ class Model:
         self.outputs = [v.name for v in self.md.modelVariables if v.causality == "output"]
         self.units = {u.name: u for u in self.md.unitDefinitions}
 
-    def unit(self, name):
+    def unit(self, name: str) -> str:
         v = self.var[name]
         return v.unit or (v.declaredType.unit if v.declaredType is not None else None) or ""
 
-    def start(self, name):
+    def start(self, name: str) -> float:
         return float(self.var[name].start)
 
-    def bounds(self, name):
+    def bounds(self, name: str) -> tuple[float, float]:
         v = self.var[name]
         lo = float(v.min) if v.min is not None else -math.inf
         hi = float(v.max) if v.max is not None else math.inf
         return lo, hi
 
-    def parameter(self, name, where, real=True):
+    def parameter(self, name: str, where: str, real: bool = True) -> ScalarVariable:
         """Checks that `name` is a parameter (a real one if `real`); returns it."""
         v = self.var.get(name)
         if v is None or v.causality != "parameter":
@@ -80,7 +86,7 @@ class Model:
             raise InputError(f"{where}: {name} is not a real parameter ({v.type}); only real parameters can be fitted")
         return v
 
-    def check_value(self, name, value, where):
+    def check_value(self, name: str, value: float, where: str) -> float:
         """A value for `name` within its bounds (an integer where the variable is one)."""
         v = self.var[name]
         if v.type in ("Integer", "Enumeration"):
@@ -97,7 +103,7 @@ class Model:
         return int(value) if v.type in ("Integer", "Enumeration") else float(value)
 
 
-def parse_assignments(text, where):
+def parse_assignments(text: str, where: str) -> dict[str, float]:
     """`name=value,name=value` as a dict of name -> float."""
     out = {}
     for item in filter(None, (s.strip() for s in text.split(","))):
@@ -116,13 +122,20 @@ def parse_assignments(text, where):
 class Experiment:
     """One rig file: sample times, the inputs at them, the measured outputs, fixed values."""
 
-    def __init__(self, path, time, inputs, measured, fixed):
+    def __init__(
+        self,
+        path: str,
+        time: np.ndarray,
+        inputs: dict[str, np.ndarray],
+        measured: dict[str, np.ndarray],
+        fixed: dict[str, float],
+    ) -> None:
         self.path, self.name = path, os.path.splitext(os.path.basename(path))[0]
         self.time, self.inputs, self.measured, self.fixed = time, inputs, measured, fixed
         self.range = {o: float(np.ptp(y)) for o, y in measured.items()}
 
 
-def read_lines(path):
+def read_lines(path: str) -> list[str]:
     try:
         with open(path, encoding="utf-8-sig") as f:
             return f.read().splitlines()
@@ -132,7 +145,7 @@ def read_lines(path):
         raise InputError(f"{path}: cannot read it ({e})") from None
 
 
-def read_header(path, lines, model):
+def read_header(path: str, lines: list[str], model: Model) -> tuple[dict[str, float], list[str], int]:
     """The optional `# name=value,...` line and the column names; returns (fixed values,
     columns, index of the header line)."""
     fixed, k = {}, 0
@@ -143,7 +156,7 @@ def read_header(path, lines, model):
         raise InputError(f"{path}: line {k + 1}: no header row")
     columns = [c.strip().strip('"').strip() for c in lines[k].split(",")]
     if columns[0] != "time":
-        found = "is column %d" % (columns.index("time") + 1) if "time" in columns else f"missing (first column {columns[0]!r})"
+        found = f"is column {columns.index('time') + 1}" if "time" in columns else f"missing (first column {columns[0]!r})"
         raise InputError(f"{path}: line {k + 1}: the first column must be `time`; it {found}")
     for j, c in enumerate(columns[1:], 2):
         if c not in model.inputs and c not in model.outputs:
@@ -158,7 +171,7 @@ def read_header(path, lines, model):
     return fixed, columns, k
 
 
-def read_table(path, lines, columns, first):
+def read_table(path: str, lines: list[str], columns: list[str], first: int) -> tuple[np.ndarray, list[int]]:
     """The numbers below the header as a (rows, columns) array; the line number of each row."""
     rows, numbers = [], []
     for i, line in enumerate(lines[first:], first + 1):
@@ -168,7 +181,7 @@ def read_table(path, lines, columns, first):
         if len(cells) != len(columns):
             raise InputError(f"{path}: line {i}: {len(cells)} cells, the header has {len(columns)}")
         row = []
-        for name, cell in zip(columns, cells):
+        for name, cell in zip(columns, cells, strict=True):
             cell = cell.strip()
             if not cell:
                 raise InputError(f"{path}: line {i}, column {name!r}: empty cell")
@@ -186,7 +199,7 @@ def read_table(path, lines, columns, first):
     return np.array(rows), numbers
 
 
-def check_columns(path, data, columns, lines_of_rows, model):
+def check_columns(path: str, data: np.ndarray, columns: list[str], lines_of_rows: list[int], model: Model) -> None:
     """Time not decreasing, inputs within their bounds, pressures in Pa, outputs varying."""
     t = data[:, 0]
     back = np.flatnonzero(np.diff(t) < 0)
@@ -208,7 +221,7 @@ def check_columns(path, data, columns, lines_of_rows, model):
             raise InputError(f"{path}: column {name!r}: constant; its residual has no range to be scaled by")
 
 
-def read_rig(path, model, fitted):
+def read_rig(path: str, model: Model, fitted: Collection[str]) -> Experiment:
     """A rig CSV file as an Experiment; `fitted` names the fitted parameters, which a
     file may not fix."""
     lines = read_lines(path)
@@ -236,17 +249,19 @@ def read_rig(path, model, fitted):
 class Target:
     """A step metric to reach: the step experiment (a hashable key) and metric, value, tolerance."""
 
-    def __init__(self, index, experiment, metric, value, tolerance, output):
+    def __init__(
+        self, index: int, experiment: tuple, metric: str, value: float, tolerance: float, output: str
+    ) -> None:
         self.index, self.experiment, self.metric = index, experiment, metric
         self.value, self.tolerance, self.output = value, tolerance, output
 
-    def label(self):
+    def label(self) -> str:
         e = dict(self.experiment)
         fixed = ", ".join(f"{k}={v:g}" for k, v in e["fixed"])
         return f"{self.metric} of {self.output}, {e['current'] * 1e3:g} mA step" + (f" ({fixed})" if fixed else "")
 
 
-def flatten(table, prefix=""):
+def flatten(table: dict[str, Any], prefix: str = "") -> dict[str, Any]:
     """TOML tables flattened to dotted keys: {spool: {W: 1}} -> {"spool.W": 1}."""
     out = {}
     for k, v in table.items():
@@ -257,7 +272,7 @@ def flatten(table, prefix=""):
     return out
 
 
-def read_targets(path, model, fitted):
+def read_targets(path: str, model: Model, fitted: Collection[str]) -> list[Target]:
     """The [[target]] entries of a TOML file as Targets."""
     try:
         with open(path, "rb") as f:
@@ -272,9 +287,10 @@ def read_targets(path, model, fitted):
     return [read_target(f"{path}: target {i}", i, flatten(t), model, fitted) for i, t in enumerate(doc["target"], 1)]
 
 
-def read_target(where, index, entry, model, fitted):
+def read_target(where: str, index: int, entry: dict[str, Any], model: Model, fitted: Collection[str]) -> Target:
     """One [[target]]: the known keys and any parameter names, as fixed values of its experiment."""
-    keys = {k: entry.pop(k, d) for k, d in TARGET_KEYS.items()}
+    defaults = {**TARGET_KEYS, **{n: model.start(n) for n in HELD_INPUTS}}
+    keys = {k: entry.pop(k, d) for k, d in defaults.items()}
     missing = [k for k, v in keys.items() if v is None]
     if missing:
         raise InputError(f"{where}: missing {', '.join(missing)}")
@@ -305,7 +321,7 @@ def read_target(where, index, entry, model, fitted):
 
 # --- simulation ----------------------------------------------------------------------------
 
-def extract_fmu(fmu):
+def extract_fmu(fmu: str) -> str:
     """The FMU unzipped into a temporary directory (the caller removes it)."""
     return extract(fmu)
 
@@ -313,16 +329,18 @@ def extract_fmu(fmu):
 class Simulator:
     """Runs experiments with fmpy's simulate_fmu on the unzipped FMU."""
 
-    def __init__(self, unzipped):
+    def __init__(self, unzipped: str) -> None:
         self.md = read_model_description(os.path.join(unzipped, "modelDescription.xml"))
         self.unzipped = unzipped
         self.messages = []
 
-    def _log(self, component, instance, status, category, message):
+    def _log(self, component: object, instance: bytes, status: int, category: bytes, message: bytes) -> None:
         if status >= 2:
             self.messages.append(message.decode(errors="replace"))
 
-    def run(self, table, stop, start_values, outputs, interval):
+    def run(
+        self, table: np.ndarray, stop: float, start_values: dict[str, float], outputs: Sequence[str], interval: float
+    ) -> np.ndarray:
         """simulate_fmu from table['time'][0] to stop; SimulationFailed if the FMU refuses or stops early."""
         self.messages.clear()
         try:
@@ -335,7 +353,7 @@ class Simulator:
             raise SimulationFailed(f"stopped at t = {r['time'][-1]:.6g} s: {self.messages[-1] if self.messages else 'no message'}")
         return r
 
-    def rig(self, exp, params):
+    def rig(self, exp: Experiment, params: dict[str, float]) -> dict[str, np.ndarray]:
         """The outputs at the experiment's sample times. Every sample time is made a
         communication point (a repeated row in fmpy's input table is an event, which it lands
         on); the inputs are set there and held to the next one, so a jump between two samples
@@ -353,18 +371,19 @@ class Simulator:
             raise SimulationFailed("fmpy did not stop at every sample time")
         return {o: np.asarray(r[o][idx], dtype=float) for o in exp.measured}
 
-    def step(self, experiment, params, outputs):
+    def step(
+        self, experiment: tuple, params: dict[str, float], outputs: Sequence[str]
+    ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         """The step experiment of a target: time and outputs."""
         e = dict(experiment)
         t_step, t_end, current = e["t_step"], e["t_end"], e["current"]
         rows = [(0.0, 0.0), (t_step, 0.0), (t_step, current), (t_end, current)]
-        table = np.array([(t, i, e["p_supply"], 0.0) for t, i in rows],
-                         dtype=[(n, np.float64) for n in ("time", "current", "p_supply", "F_load")])
+        table = input_signal(self.md, rows, **{n: e[n] for n in HELD_INPUTS})
         r = self.run(table, t_end, {**dict(e["fixed"]), **params}, outputs, e["interval"])
         return r["time"], {o: np.asarray(r[o], dtype=float) for o in outputs}
 
 
-def step_metrics(t, y, t_step):
+def step_metrics(t: np.ndarray, y: np.ndarray, t_step: float) -> dict[str, float]:
     figures = step_figures(t, y, t_step, steady_tail=STEADY_TAIL)
     return {m: float(figures[key]) for m, key in METRICS.items()}
 
@@ -375,19 +394,19 @@ class Problem:
     """The weighted residual vector of the experiments and the targets as a function of the
     fitted parameters; one task per rig file and per target experiment."""
 
-    def __init__(self, names, experiments, targets):
+    def __init__(self, names: list[str], experiments: list[Experiment], targets: list[Target]) -> None:
         self.names, self.experiments, self.targets = names, experiments, targets
         self.steps = list(dict.fromkeys(t.experiment for t in targets))
         self.sizes = [sum(len(e.time) for _ in e.measured) for e in experiments]
         self.sizes += [sum(t.experiment == s for t in targets) for s in self.steps]
 
-    def tasks(self):
+    def tasks(self) -> int:
         return len(self.experiments) + len(self.steps)
 
-    def residual(self, sim, task, x):
+    def residual(self, sim: Simulator, task: int, x: np.ndarray) -> tuple[np.ndarray, dict[str, Any]]:
         """Task `task`'s part of the residual vector at x, and its curves: data files
         (simulated - measured) / (range * sqrt(samples)), targets (achieved - value) / tolerance."""
-        params = dict(zip(self.names, map(float, x)))
+        params = dict(zip(self.names, map(float, x), strict=True))
         if task < len(self.experiments):
             exp = self.experiments[task]
             y = sim.rig(exp, params)
@@ -408,12 +427,12 @@ class Problem:
 _WORKER = {}
 
 
-def _init_worker(unzipped, problem):
+def _init_worker(unzipped: str, problem: Problem) -> None:
     _WORKER["sim"] = Simulator(unzipped)
     _WORKER["problem"] = problem
 
 
-def _evaluate(task, x):
+def _evaluate(task: int, x: np.ndarray) -> tuple[np.ndarray | None, str | None]:
     """(residual part, None) or (None, failure message) in a worker."""
     try:
         r, _ = _WORKER["problem"].residual(_WORKER["sim"], task, x)
@@ -426,35 +445,35 @@ class Evaluator:
     """Residual vectors of many parameter points at once, each point's tasks spread over a
     process pool with one worker per core; failures reported with their parameters."""
 
-    def __init__(self, unzipped, problem, report):
+    def __init__(self, unzipped: str, problem: Problem, report: Callable[[str], None]) -> None:
         self.problem, self.report = problem, report
         self.pool = ProcessPoolExecutor(max_workers=os.cpu_count() or 1, initializer=_init_worker,
                                         initargs=(unzipped, problem))
         self.evaluations = 0
 
-    def close(self):
+    def close(self) -> None:
         self.pool.shutdown()
 
-    def many(self, points):
+    def many(self, points: list[np.ndarray]) -> list[np.ndarray | None]:
         """For each point: the residual vector, or None if a simulation failed there."""
         jobs = [[self.pool.submit(_evaluate, k, x) for k in range(self.problem.tasks())] for x in points]
         out = []
-        for x, point in zip(points, jobs):
+        for x, point in zip(points, jobs, strict=True):
             parts = [f.result() for f in point]
             failed = [msg for _, msg in parts if msg is not None]
             if failed:
-                values = ", ".join(f"{n}={v:.9g}" for n, v in zip(self.problem.names, x))
+                values = ", ".join(f"{n}={v:.9g}" for n, v in zip(self.problem.names, x, strict=True))
                 self.report(f"simulation failed at {values}: {failed[0]}")
             out.append(None if failed else np.concatenate([r for r, _ in parts]))
         self.evaluations += len(points)
         return out
 
-    def failed_residual(self):
+    def failed_residual(self) -> np.ndarray:
         """A large finite residual for a point where a simulation failed, so the optimizer backs off."""
         return np.concatenate([np.full(n, FAILED / math.sqrt(n)) for n in self.problem.sizes])
 
 
-def fd_steps(x, scale, lower, upper):
+def fd_steps(x: np.ndarray, scale: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
     """Forward-difference steps: FD_STEP of each parameter (of its scale where it is 0),
     backwards where the forward step would leave the upper bound."""
     h = FD_STEP * np.where(x != 0, np.abs(x), scale)
@@ -463,7 +482,9 @@ def fd_steps(x, scale, lower, upper):
     return (x + h) - x
 
 
-def jacobian(evaluator, x, r0, scale, lower, upper):
+def jacobian(
+    evaluator: Evaluator, x: np.ndarray, r0: np.ndarray, scale: np.ndarray, lower: np.ndarray, upper: np.ndarray
+) -> np.ndarray:
     """Forward differences, all columns at once; a column whose point fails is retried in
     the other direction, and left 0 if that fails too."""
     h = fd_steps(x, scale, lower, upper)
@@ -483,7 +504,7 @@ def jacobian(evaluator, x, r0, scale, lower, upper):
 
 # --- statistics at the optimum -------------------------------------------------------------
 
-def rank_tolerance(rtol):
+def rank_tolerance(rtol: float) -> float:
     """Fraction of the largest singular value of the scaled Jacobian below which a direction
     is not identifiable: each forward-difference column carries the simulation's error,
     about the integrator's relative tolerance `rtol` of the outputs, divided by the relative
@@ -491,7 +512,9 @@ def rank_tolerance(rtol):
     return max(1e-8, 3.0 * rtol / FD_STEP)
 
 
-def statistics(jac, residual, scale, known_scale, rank_tol):
+def statistics(
+    jac: np.ndarray, residual: np.ndarray, scale: np.ndarray, known_scale: bool, rank_tol: float
+) -> dict[str, Any]:
     """Covariance of the fitted parameters, s^2 (J^T J)^-1 with s^2 = RSS / (m - n) (or 1
     when the residuals' scales are known: targets alone), through the pseudo-inverse of the
     Jacobian in units of `scale`; the parameters along its singular directions (not

@@ -29,47 +29,47 @@ import shutil
 import sys
 import textwrap
 import tomllib
-
-import numpy as np
+from collections.abc import Sequence
 
 import fmpy
-from fmpy.util import read_csv as read_cross_check_csv, read_ref_opt_file
+import numpy as np
+from fmpy.util import read_csv as read_cross_check_csv
+from fmpy.util import read_ref_opt_file
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from fmpy_inputs import simulate_fmu_interpolated  # noqa: E402
-from rig import EXPERIMENTS, FMU, REPO, TITLES, signal, write_csv  # noqa: E402
+from fmpy_inputs import input_signal, simulate_fmu_interpolated  # noqa: E402
+from rig import EXPERIMENTS, FMU, REPO, TITLES, write_csv  # noqa: E402
 
 TOOL = "BrakePressureServoValve-rs"
 PLATFORM = ("fmus", "2.0", "cs", "linux64")
 VALVES = {1: "TSBPSV", 2: "prototype"}  # the items of `valve`: the default of each FMU
-INPUTS = ["time", "current", "p_supply", "F_load"]
 # At most 10 columns (the rules' recommendation): time and nine outputs.
 OUTPUTS = ["p_brake", "p_port_B", "p_return", "p_relief", "p_pilot", "x_spool", "theta", "y_piston", "Q_brake"]
 REL_TOL = 1e-6  # the FMU's solver.rtol start value (it uses its own tolerance)
 
 
-def crate_version():
+def crate_version() -> str:
     with open(os.path.join(REPO, "Cargo.toml"), "rb") as f:
         return tomllib.load(f)["package"]["version"]
 
 
-def tool_dir(out, version=None):
+def tool_dir(out: str, version: str | None = None) -> str:
     """<out>/fmus/2.0/cs/linux64/<tool>/<version>."""
     return os.path.join(out, *PLATFORM, TOOL, version or crate_version())
 
 
-def model_name(valve, experiment):
+def model_name(valve: int, experiment: str) -> str:
     return f"{VALVES[valve]}_{experiment}"
 
 
-def default_valve(fmu):
+def default_valve(fmu: str) -> int:
     """The start value of the FMU's `valve`, the valve its runs simulate."""
     v = next(v for v in fmpy.read_model_description(fmu).modelVariables if v.name == "valve")
     return int(v.start)
 
 
-def resimulate(fmu, model_dir, outputs=OUTPUTS):
+def resimulate(fmu: str, model_dir: str, outputs: Sequence[str] = OUTPUTS) -> np.ndarray:
     """The FMU simulated by fmpy from the model folder's _in.csv and _ref.opt: start and
     stop time, communication step and output interval StepSize, tolerance RelTol."""
     name = os.path.basename(model_dir)
@@ -80,7 +80,7 @@ def resimulate(fmu, model_dir, outputs=OUTPUTS):
                              relative_tolerance=opt["RelTol"])
 
 
-def step_size(fmu, stop):
+def step_size(fmu: str, stop: float) -> float:
     """The communication step: the interval at which fmpy's cross-check runner samples a
     co-simulation FMU whatever StepSize says (simulate_fmu without output_interval: the
     DefaultExperiment's stepSize, doubled until at most 1000 intervals; 4 ms over 3 s, 8 ms
@@ -92,12 +92,12 @@ def step_size(fmu, stop):
     return interval
 
 
-def write_opt(path, stop, step):
+def write_opt(path: str, stop: float, step: float) -> None:
     with open(path, "w") as f:
         f.write(f"StartTime, 0.0\nStopTime, {stop!r}\nStepSize, {step!r}\nRelTol, {REL_TOL!r}\n")
 
 
-def write_model(fmu, tool, experiment):
+def write_model(fmu: str, tool: str, experiment: str) -> str:
     """One model folder: FMU, input, options, reference (every communication point),
     ReadMe.txt."""
     valve = default_valve(fmu)
@@ -106,7 +106,8 @@ def write_model(fmu, tool, experiment):
     os.makedirs(folder)
     shutil.copyfile(fmu, os.path.join(folder, f"{name}.fmu"))
     points, stop = EXPERIMENTS[experiment]
-    write_csv(os.path.join(folder, f"{name}_in.csv"), INPUTS, signal(points))
+    inputs = input_signal(fmu, points)
+    write_csv(os.path.join(folder, f"{name}_in.csv"), inputs.dtype.names, inputs)
     step = step_size(fmu, stop)
     write_opt(os.path.join(folder, f"{name}_ref.opt"), stop, step)
     result = resimulate(fmu, folder)
@@ -116,21 +117,21 @@ def write_model(fmu, tool, experiment):
     return folder
 
 
-def staircase_difference(fmu, experiment, held, step):
+def staircase_difference(fmu: str, experiment: str, held: np.ndarray, step: float) -> dict[str, float]:
     """How far the reference (inputs held over each step) lies from the same run with the
     inputs interpolated (fmi2SetRealInputDerivatives): {output: largest |difference| as a
     fraction of the output's range}."""
     points, stop = EXPERIMENTS[experiment]
-    smooth = simulate_fmu_interpolated(fmu, input=signal(points), output=OUTPUTS, stop_time=stop,
+    smooth = simulate_fmu_interpolated(fmu, input=input_signal(fmu, points), output=OUTPUTS, stop_time=stop,
                                        output_interval=step, relative_tolerance=REL_TOL)
     return {n: float(np.max(np.abs(smooth[n] - held[n])) / max(np.ptp(smooth[n]), 1e-300)) for n in OUTPUTS}
 
 
-def paragraphs(*texts):
+def paragraphs(*texts: str) -> str:
     return "\n\n".join(textwrap.fill(" ".join(t.split()), 88) for t in texts) + "\n"
 
 
-def interpolation_note(difference):
+def interpolation_note(difference: dict[str, float]) -> str:
     if max(difference.values()) < 1e-12:
         return """The inputs are constant between their steps: an importer that sets the input
         derivatives (fmi2SetRealInputDerivatives) gets the same result."""
@@ -144,7 +145,7 @@ def interpolation_note(difference):
     smooth ramp."""
 
 
-def readme(name, valve, experiment, step, difference):
+def readme(name: str, valve: int, experiment: str, step: float, difference: dict[str, float]) -> str:
     points, stop = EXPERIMENTS[experiment]
     corners = ", ".join(f"({t:g} s, {1e3 * i:g} mA)" for t, i in points)
     title = f"{name}: {TITLES[experiment]} of the {VALVES[valve]} valve"
@@ -175,14 +176,14 @@ def readme(name, valve, experiment, step, difference):
         repository and checked with `python -m fmpy.cross_check.validate_vendor_repo`.""")
 
 
-def fmu_origin(valve):
+def fmu_origin(valve: int) -> str:
     if valve == 1:
         return "the project's BrakePressureServoValve.fmu"
     return ("the project's BrakePressureServoValve.fmu built with the prototype as the start value "
             "of `valve` (BPSV_VALVE=prototype, target/fmu/prototype/; its own GUID)")
 
 
-def produce(fmus, out):
+def produce(fmus: list[str], out: str) -> list[str]:
     """The compatibility folder under `out` for every experiment of every FMU in `fmus` (one
     per valve, each with that valve as its default); returns the model folders."""
     valves = [default_valve(f) for f in fmus]
@@ -194,7 +195,7 @@ def produce(fmus, out):
     return [write_model(fmu, tool, experiment) for fmu in fmus for experiment in EXPERIMENTS]
 
 
-def main(argv=None):
+def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--fmu", default=FMU, help="the FMU (default valve: TSBPSV)")
     parser.add_argument("--prototype-fmu", required=True, help="the FMU built with BPSV_VALVE=prototype")

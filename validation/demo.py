@@ -14,6 +14,7 @@ import numpy as np
 from fmpy import simulate_fmu
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from fmpy_inputs import input_signal  # noqa: E402
 from metrics import step_figures, turning_points  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -21,23 +22,19 @@ REPO = os.path.dirname(HERE)
 VALVES = {1: "TSBPSV", 2: "prototype"}
 
 
-def signal(points):
-    rows = [(t, i, 15e6, 0.0) for t, i in points]
-    return np.array(rows, dtype=[(n, np.float64) for n in ("time", "current", "p_supply", "F_load")])
+# (t, current) corners, a repeated time being a step; the other inputs at their start values.
+RAMP = [(0.0, 0.0), (1.5, 0.04), (3.0, 0.04), (4.5, 0.0), (5.0, 0.0)]
 
 
-def step(amplitude, t_end=3.0):
-    return signal([(0.0, 0.0), (0.2, 0.0), (0.2, amplitude), (t_end, amplitude)])
+def step(amplitude: float, t_end: float = 3.0) -> list[tuple[float, float]]:
+    return [(0.0, 0.0), (0.2, 0.0), (0.2, amplitude), (t_end, amplitude)]
 
 
-RAMP = signal([(0.0, 0.0), (1.5, 0.04), (3.0, 0.04), (4.5, 0.0), (5.0, 0.0)])
-
-
-def simulate(fmu, inp, valve, stop_time):
+def simulate(fmu: str, corners: list[tuple[float, float]], valve: int, stop_time: float) -> np.ndarray:
     return simulate_fmu(
         fmu,
         fmi_type="CoSimulation",
-        input=inp,
+        input=input_signal(fmu, corners),
         start_values={"valve": valve},
         output=["current", "p_brake", "p_return", "p_pilot", "x_spool", "Q_brake"],
         stop_time=stop_time,
@@ -45,7 +42,7 @@ def simulate(fmu, inp, valve, stop_time):
     )
 
 
-def main():
+def main() -> None:
     fmu = sys.argv[1] if len(sys.argv) > 1 else os.path.join(REPO, "target", "fmu", "BrakePressureServoValve.fmu")
     results = {}
     print(f"FMU: {fmu}\n")
@@ -72,7 +69,7 @@ def main():
     plot(results)
 
 
-def plot(results):
+def plot(results: dict) -> None:
     try:
         import matplotlib
 

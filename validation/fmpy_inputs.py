@@ -26,8 +26,6 @@ The file depends only on fmpy and numpy: copy it into your project.
                                   output=["p_brake"], stop_time=5.0, output_interval=1e-3)
 """
 
-from __future__ import annotations
-
 import contextlib
 import ctypes
 import threading
@@ -73,7 +71,8 @@ def input_signal(
     if unknown:
         raise KeyError(f"not a Real input of the FMU: {', '.join(unknown)} (inputs: {', '.join(starts)})")
     constant = {**starts, **held}
-    table = [(row[0], *(row[1 + columns.index(n)] if n in columns else constant[n] for n in starts)) for row in rows]
+    column = {n: 1 + columns.index(n) for n in columns}  # position in a row
+    table = [(row[0], *(row[column[n]] if n in column else constant[n] for n in starts)) for row in rows]
     return np.array(table, dtype=[(n, np.float64) for n in ("time", *starts)])
 
 
@@ -82,7 +81,11 @@ class InterpolatingInput(fmpy.simulation.Input):
     co-simulation) from the slope of the input table's segment ahead of `time`."""
 
     def __init__(
-        self, fmu: _FMU2, modelDescription: ModelDescription, signals: np.ndarray | None, set_input_derivatives: bool = False
+        self,
+        fmu: _FMU2,
+        modelDescription: ModelDescription,  # fmpy passes it by this name
+        signals: np.ndarray | None,
+        set_input_derivatives: bool = False,
     ) -> None:
         # fmpy's own derivative code stays off; apply() sets them instead.
         super().__init__(fmu, modelDescription, signals, set_input_derivatives=False)

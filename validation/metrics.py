@@ -5,10 +5,20 @@ oscillations (turning points with a hysteresis). C(inf) is the last sample, or w
 steady_tail the mean of that last fraction of the samples after the step (the paper's
 steady value of a record that still carries noise or a small ripple)."""
 
+from collections.abc import Sequence
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 
-def step_figures(t, y, t_step, settle_band=0.02, interpolate=False, steady_tail=None):
+def step_figures(
+    t: ArrayLike,
+    y: ArrayLike,
+    t_step: float,
+    settle_band: float = 0.02,
+    interpolate: bool = False,
+    steady_tail: float | None = None,
+) -> dict[str, float]:
     """Figures of the response y(t) to a step at t_step, measured from the value before it.
     With interpolate=True the 10 % and 90 % crossings (rise time) are interpolated
     linearly between samples instead of taken at the first sample beyond them. The steady
@@ -36,19 +46,19 @@ def step_figures(t, y, t_step, settle_band=0.02, interpolate=False, steady_tail=
     }
 
 
-def _crossing_time(t, y, level, interpolate):
+def _crossing_time(t: np.ndarray, y: np.ndarray, level: float, interpolate: bool) -> float:
     k = int(np.argmax(y >= level))
     if not interpolate or k == 0:
         return t[k]
     return t[k - 1] + (t[k] - t[k - 1]) * (level - y[k - 1]) / (y[k] - y[k - 1])
 
 
-def turning_points(y, threshold):
+def turning_points(y: Sequence[float], threshold: float) -> int:
     """Turning points of y with hysteresis `threshold` (a rise or fall smaller than it is noise)."""
     return len(turning_point_indices(y, threshold))
 
 
-def turning_point_indices(y, threshold):
+def turning_point_indices(y: Sequence[float], threshold: float) -> list[int]:
     """Indices of the extremes that turning_points counts: each is a maximum followed by a
     fall of more than `threshold`, or a minimum followed by such a rise."""
     found, direction, extreme, at = [], 0, y[0], 0
@@ -73,13 +83,13 @@ def turning_point_indices(y, threshold):
     return found
 
 
-def steady_state_error(final, static):
+def steady_state_error(final: float, static: float) -> float:
     """Relative deviation of a settled value from the static characteristic at the same
     input: (final - static) / static."""
     return (final - static) / static
 
 
-def side_oscillations(t, y, sides, threshold):
+def side_oscillations(t: ArrayLike, y: ArrayLike, sides: Sequence[tuple[float, float]], threshold: float) -> list[int]:
     """Turning points of y (hysteresis `threshold`) within each (t_start, t_end) side of a
     ramp, e.g. the rising and the falling side."""
     t = np.asarray(t)
@@ -87,7 +97,7 @@ def side_oscillations(t, y, sides, threshold):
     return [turning_points(y[(t >= a) & (t <= b)], threshold) for a, b in sides]
 
 
-def fundamental(t, y, frequency):
+def fundamental(t: ArrayLike, y: ArrayLike, frequency: float) -> tuple[complex, float]:
     """Least-squares fit y = a sin(w t) + b cos(w t) + c0 + c1 (t - mean t) over whole
     periods. Returns the complex amplitude a + j b (for a sine input of unit amplitude and
     zero phase, the complex gain) and the rms of the residual relative to the rms of the
@@ -102,7 +112,7 @@ def fundamental(t, y, frequency):
     return c, float(np.sqrt(np.mean(residual**2)) / (abs(c) / np.sqrt(2)))
 
 
-def first_crossing(x, y, level, log_x=True):
+def first_crossing(x: ArrayLike, y: ArrayLike, level: float, log_x: bool = True) -> float | None:
     """The first x at which y falls through `level` (y[k] > level >= y[k + 1]),
     interpolated linearly (in log x); None if it never does."""
     x = np.asarray(x, dtype=float)
@@ -116,7 +126,7 @@ def first_crossing(x, y, level, log_x=True):
     return None
 
 
-def best_line(x, y):
+def best_line(x: ArrayLike, y: ArrayLike) -> tuple[float, float, float]:
     """Least-squares straight line through (x, y): slope, intercept, largest absolute
     deviation of y from it."""
     x = np.asarray(x, dtype=float)
@@ -125,7 +135,7 @@ def best_line(x, y):
     return float(slope), float(intercept), float(np.max(np.abs(y - (slope * x + intercept))))
 
 
-def onset(x, y, floor, rise):
+def onset(x: ArrayLike, y: ArrayLike, floor: float, rise: float) -> float | None:
     """The smallest x (x ascending) above which y stays more than `rise` above `floor`,
     interpolated between samples."""
     x = np.asarray(x, dtype=float)

@@ -11,6 +11,7 @@ import ctypes
 import os
 import shutil
 import xml.etree.ElementTree as ET
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 from fmpy import calloc, extract, free, read_model_description, simulate_fmu
@@ -45,9 +46,11 @@ EXPERIMENTS = {
 TITLES = {"step_20mA": "20 mA step", "step_40mA": "40 mA step", "ramp_40mA": "40 mA ramp"}
 # The columns of the reference CSVs, named as in the model description.
 OUTPUTS = ["current", "p_brake", "p_return", "p_pilot", "x_spool", "Q_brake"]
+Corners = Sequence[tuple[float, float]]  # (t, current), a repeated time being a step
+Params = Mapping[str, float]  # parameter values by name
 
 
-def _callbacks(log):
+def _callbacks(log: Callable[..., None]) -> fmi2CallbackFunctions:
     """FMI callbacks with the Python logger `log`. The FMU logs with the format "%s" and
     the message as argument, which fmpy's native proxy formats. The proxy forwards to the
     logger of the most recent callbacks it was added to (simulate_fmu adds its own), so
@@ -68,7 +71,7 @@ class FmuRefused(Exception):
 
 
 class Rig:
-    def __init__(self, fmu=FMU):
+    def __init__(self, fmu: str = FMU) -> None:
         if not os.path.isfile(fmu):
             raise FileNotFoundError(f"{fmu} is missing: build it with `cargo xtask fmu`")
         self.fmu = fmu
@@ -85,24 +88,33 @@ class Rig:
         self.messages = []
         self._live_callbacks = None
 
-    def _log(self, component, instance, status, category, message):
+    def _log(self, component: object, instance: bytes, status: int, category: bytes, message: bytes) -> None:
         """Logger: (status, category, message) into self.messages, nothing printed."""
         self.messages.append((status, category.decode(errors="replace"), message.decode(errors="replace")))
 
-    def close(self):
+    def close(self) -> None:
         shutil.rmtree(self.unzipped, ignore_errors=True)
 
-    def parameter(self, name):
+    def parameter(self, name: str) -> float:
         """Start value of a parameter (as float)."""
         return float(self.var[name].start)
 
-    def _last_error(self, since):
+    def _last_error(self, since: int) -> str:
         errors = [m for s, _, m in self.messages[since:] if s >= 2]
         return errors[-1] if errors else "no message"
 
     # --- time-domain experiments through simulate_fmu ----------------------------------
 
-    def simulate(self, points, stop_time, valve=1, params=None, outputs=OUTPUTS, interval=DT, p_supply=None):
+    def simulate(
+        self,
+        points: Corners,
+        stop_time: float,
+        valve: int = 1,
+        params: Params | None = None,
+        outputs: Sequence[str] = OUTPUTS,
+        interval: float = DT,
+        p_supply: float | None = None,
+    ) -> np.ndarray:
         """simulate_fmu over the input corners `points`, the FMU starting in the
         equilibrium of its start inputs; `p_supply` held (None: its start value). Raises FmuRefused with the FMU's message when it
         refuses a parameter or stops early."""
@@ -126,17 +138,19 @@ class Rig:
             raise FmuRefused(f"stopped at t = {r['time'][-1]:.4f} s: {self._last_error(since)}")
         return r
 
-    def experiment(self, name, valve, params=None, outputs=OUTPUTS):
+    def experiment(self, name: str, valve: int, params: Params | None = None, outputs: Sequence[str] = OUTPUTS) -> np.ndarray:
         points, stop = EXPERIMENTS[name]
         return self.simulate(points, stop, valve, params, outputs)
 
     # --- one instance, driven directly --------------------------------------------------
 
-    def supply(self, p_supply):
+    def supply(self, p_supply: float | None) -> float:
         """The supply pressure given, or (None) the start value of the FMU's input."""
         return self.p_supply if p_supply is None else p_supply
 
-    def instance(self, valve, current, p_supply=None, params=None, name="rig"):
+    def instance(
+        self, valve: int, current: float, p_supply: float | None = None, params: Params | None = None, name: str = "rig"
+    ) -> FMU2Slave:
         """An initialised slave in the equilibrium at (current, p_supply); None: the start supply."""
         since = len(self.messages)
         s = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipped,
@@ -160,11 +174,18 @@ class Rig:
         return s
 
     @staticmethod
-    def release(s):
+    def release(s: FMU2Slave) -> None:
         s.terminate()
         s.freeInstance()
 
-    def equilibrium(self, valve, current, p_supply=None, params=None, outputs=("p_brake",)):
+    def equilibrium(
+        self,
+        valve: int,
+        current: float,
+        p_supply: float | None = None,
+        params: Params | None = None,
+        outputs: Sequence[str] = ("p_brake",),
+    ) -> tuple[dict[str, float], str]:
         """Outputs in the equilibrium at `current`: the FMU's initial state. Where the FMU
         finds no initial state there, run to steady state instead: start at 0 mA, step to
         `current`, run 120 s (near the threshold the brake volume settles through the actuator
@@ -179,13 +200,17 @@ class Rig:
                               interval=1.0, p_supply=p_supply)
             drift = np.ptp(r["p_brake"][-21:])
             if drift > 1e-7 * max(abs(r["p_brake"][-1]), 1e5):
-                raise FmuRefused(f"no initial state, and not settled after {SETTLE_RUN:g} s (drift {drift:.3g} Pa in 20 s)")
+                raise FmuRefused(
+                    f"no initial state, and not settled after {SETTLE_RUN:g} s (drift {drift:.3g} Pa in 20 s)"
+                ) from None
             return {o: float(r[o][-1]) for o in outputs}, "run"
         values = s.getReal(refs)
         self.release(s)
-        return dict(zip(outputs, values)), "initial"
+        return dict(zip(outputs, values, strict=True)), "initial"
 
-    def linearise(self, valve, current, p_supply=None, params=None, output="p_brake"):
+    def linearise(
+        self, valve: int, current: float, p_supply: float | None = None, params: Params | None = None, output: str = "p_brake"
+    ) -> "Linear":
         """A, B, C, D of current -> output at the equilibrium, over the active states
         (fmi2GetDirectionalDerivative; inactive line states have all partials 0)."""
         s = self.instance(valve, current, p_supply, params, name="linearise")
@@ -200,7 +225,17 @@ class Rig:
             self.release(s)
         return Linear(a, b, c, d, [self.state_names[i] for i in active])
 
-    def sine_response(self, valve, bias, amplitude, frequency, settle, cycles, points_per_period=100, params=None):
+    def sine_response(
+        self,
+        valve: int,
+        bias: float,
+        amplitude: float,
+        frequency: float,
+        settle: float,
+        cycles: int,
+        points_per_period: int = 100,
+        params: Params | None = None,
+    ) -> tuple[complex, float, float]:
         """The FMU from the equilibrium at `bias`, driven by bias + amplitude*sin(2 pi f t),
         the current continuous and piecewise linear between communication points (value and
         fmi2SetRealInputDerivatives). After `settle` seconds (rounded up to whole periods)
@@ -240,22 +275,22 @@ class Rig:
 class Linear:
     """x' = A x + B u, y = C x + D u (deviations from the equilibrium)."""
 
-    def __init__(self, a, b, c, d, names):
+    def __init__(self, a: np.ndarray, b: np.ndarray, c: np.ndarray, d: float, names: list[str]) -> None:
         self.a, self.b, self.c, self.d, self.names = a, b, c, d, names
 
-    def response(self, frequencies):
+    def response(self, frequencies: np.ndarray) -> np.ndarray:
         n = len(self.b)
         eye = np.eye(n)
         return np.array([self.c @ np.linalg.solve(2j * np.pi * f * eye - self.a, self.b) + self.d for f in frequencies])
 
-    def static_gain(self):
+    def static_gain(self) -> float:
         return self.d - self.c @ np.linalg.solve(self.a, self.b)
 
-    def eigenvalues(self):
+    def eigenvalues(self) -> np.ndarray:
         return np.linalg.eigvals(self.a)
 
 
-def interface_parameters():
+def interface_parameters() -> list[dict[str, str | None]]:
     """Every parameter of modelDescription/BrakePressureServoValve.xml (the one source of
     the interface) with type, start, min, max and source."""
     root = ET.parse(INTERFACE).getroot()
@@ -272,7 +307,7 @@ def interface_parameters():
 REFERENCE = os.path.join(HERE, "reference")
 
 
-def reference_times(name):
+def reference_times(name: str) -> np.ndarray:
     """The sample times kept in a reference CSV: 1 ms over the steps' transient
     (0.19 ... 0.5 s), 10 ms elsewhere; 10 ms over the slow ramp."""
     _, stop = EXPERIMENTS[name]
@@ -283,22 +318,22 @@ def reference_times(name):
     return k[keep] * DT
 
 
-def write_csv(path, columns, data, digits=9):
+def write_csv(path: str, columns: Sequence[str], data: Mapping[str, Sequence[float]] | np.ndarray, digits: int = 9) -> None:
     """CSV with quoted headers (variable names) and unquoted numbers."""
     with open(path, "w") as f:
         f.write(",".join(f'"{c}"' for c in columns) + "\n")
-        for row in zip(*(data[c] for c in columns)):
+        for row in zip(*(data[c] for c in columns), strict=True):
             f.write(",".join(f"{v:.{digits}g}" for v in row) + "\n")
 
 
-def read_csv(path):
+def read_csv(path: str) -> dict[str, np.ndarray]:
     with open(path) as f:
         header = [h.strip().strip('"') for h in f.readline().split(",")]
     values = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     return {h: values[:, i] for i, h in enumerate(header)}
 
 
-def rows_at(result, times):
+def rows_at(result: np.ndarray, times: Sequence[float] | np.ndarray) -> np.ndarray:
     """Indices of the samples of `result` at `times` (the 1 ms grid)."""
     idx = np.rint(np.asarray(times) / DT).astype(int)
     assert np.allclose(result["time"][idx], times, rtol=0, atol=1e-9)

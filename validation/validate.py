@@ -10,8 +10,6 @@ validation/reference/*.csv; prints progress and the key figures.
 (report/figures.py) and writes its section (report/markdown.py).
 """
 
-from __future__ import annotations
-
 import os
 import sys
 import time
@@ -67,7 +65,8 @@ def paper_study(rig: Rig, static: dict[str, Any], log: Progress) -> tuple[str, d
     paths = {name: figures.step(name, runs, steps) for name in ("step_20mA", "step_40mA")}
     paths["ramp_40mA"] = figures.ramp(runs, ramp)
     # the overview figure of validation/demo.py, kept current
-    demo.plot({(0.02 if n == "step_20mA" else 0.04 if n == "step_40mA" else "ramp", v): r for (n, v), r in runs.items()})
+    demo_keys = {"step_20mA": 0.02, "step_40mA": 0.04, "ramp_40mA": "ramp"}
+    demo.plot({(demo_keys[n], v): r for (n, v), r in runs.items()})
     paper = {"runs": runs, "accuracy": accuracy, "steps": steps, "ramp": ramp, "sizes": sizes}
     return markdown.paper_section(paper, static, paths, rig.parameter("spool.x_max"), rig.p_supply), paper
 
@@ -105,20 +104,24 @@ def sensitivity_study(rig: Rig, steps: dict, log: Progress) -> str:
 def print_summary(steps: dict, ramp: dict, static: dict, freq: dict, p_supply: float) -> None:
     """The demonstration's summary (validation/demo.py) on the console."""
     print()
-    print("| experiment | valve | steady pb [MPa] | overshoot | paper | rise 10-90 % [ms] | peak time [ms] | settling 2 % [ms] |")
+    print("| experiment | valve | steady pb [MPa] | overshoot | paper | rise 10-90 % [ms] | peak time [ms] "
+          "| settling 2 % [ms] |")
     print("|---|---|---:|---:|---:|---:|---:|---:|")
     for (name, valve), f in steps.items():
         paper_value = f"{PAPER_OVERSHOOT[valve] * 100:.0f} %" if name == "step_40mA" else "-"
-        print(f"| {TITLES[name]} | {VALVES[valve]} | {f['steady'] / 1e6:.3f} | {f['overshoot'] * 100:.1f} % | {paper_value} | "
-              f"{f['rise_time'] * 1e3:.1f} | {f['peak_time'] * 1e3:.0f} | {f['settling_time'] * 1e3:.0f} |")
+        print(f"| {TITLES[name]} | {VALVES[valve]} | {f['steady'] / 1e6:.3f} | {f['overshoot'] * 100:.1f} % "
+              f"| {paper_value} | {f['rise_time'] * 1e3:.1f} | {f['peak_time'] * 1e3:.0f} "
+              f"| {f['settling_time'] * 1e3:.0f} |")
     print()
     for valve, q in ramp.items():
-        print(f"40 mA ramp, {VALVES[valve]}: peak {q['peak'] / 1e6:.3f} MPa, turning points rising / falling {q['osc'][0]} / {q['osc'][1]}")
+        print(f"40 mA ramp, {VALVES[valve]}: peak {q['peak'] / 1e6:.3f} MPa, turning points rising / falling "
+              f"{q['osc'][0]} / {q['osc'][1]}")
     for valve in VALVES:
         f = static["figures"][(valve, p_supply)]
         e = freq[valve]
         print(f"{VALVES[valve]}: static slope {f['slope'] / 1e9:.4f} MPa/mA, threshold {f['threshold'] * 1e3:.2f} mA, "
-              f"linearity {f['linearity'] * 100:.2f} %; -3 dB {hz(e['bw'])} Hz, -90 deg {hz(e['f90'])} Hz (linearisation)")
+              f"linearity {f['linearity'] * 100:.2f} %; -3 dB {hz(e['bw'])} Hz, -90 deg {hz(e['f90'])} Hz "
+              "(linearisation)")
 
 
 def main() -> None:
@@ -144,7 +147,8 @@ def main() -> None:
     with open(REPORT, "w") as f:
         f.write(markdown.report(rig.md.guid, fmpy.__version__, summary, sections))
     print_summary(steps, ramp, static, freq, rig.p_supply)
-    log(f"wrote {os.path.relpath(REPORT, REPO)}, {len(os.listdir(FIGURES))} figures, {len(os.listdir(REFERENCE))} reference CSVs")
+    figure_count, csv_count = len(os.listdir(FIGURES)), len(os.listdir(REFERENCE))
+    log(f"wrote {os.path.relpath(REPORT, REPO)}, {figure_count} figures, {csv_count} reference CSVs")
 
 
 if __name__ == "__main__":

@@ -13,14 +13,16 @@ cannot turn a passed run into a failed one — nor a failed run into a passed on
 import os
 import sys
 
+import pytest
+
 _exit_status = {}
 
 
-def pytest_sessionfinish(session, exitstatus):
+def pytest_sessionfinish(session: pytest.Session, exitstatus: int) -> None:
     _exit_status["code"] = int(exitstatus)
 
 
-def pytest_unconfigure(config):
+def pytest_unconfigure(config: pytest.Config) -> None:
     if "code" in _exit_status:
         sys.stdout.flush()
         sys.stderr.flush()

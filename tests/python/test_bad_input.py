@@ -8,6 +8,7 @@ target/fmu/BrakePressureServoValve.fmu.
 """
 
 import os
+import sys
 
 import numpy as np
 import pytest
@@ -15,6 +16,9 @@ from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(REPO, "validation"))
+from fmpy_inputs import input_signal, real_inputs  # noqa: E402
+
 FMU = os.environ.get("BPSV_FMU", os.path.join(REPO, "target", "fmu", "BrakePressureServoValve.fmu"))
 
 WARNING, DISCARD, ERROR = 1, 2, 3
@@ -30,22 +34,28 @@ def fmu():
 class Log:
     """The FMU's messages, as fmpy's logger proxy formats them."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.messages = []
 
-    def __call__(self, component, instance, status, category, message):
+    def __call__(self, component: object, instance: bytes, status: int, category: bytes, message: bytes) -> None:
         self.messages.append((status, category.decode(), message.decode()))
 
-    def of(self, status):
+    def of(self, status: int) -> list[tuple[int, str, str]]:
         return [m for m in self.messages if m[0] == status]
 
 
-def signal(rows):
-    """fmpy input table from (t, current, p_supply, F_load) rows; a repeated time is a step."""
-    return np.array(rows, dtype=[(n, np.float64) for n in ("time", "current", "p_supply", "F_load")])
+def signal(rows: list[tuple[float, ...]], columns: tuple[str, ...] = ("current", "p_supply")) -> np.ndarray:
+    """fmpy input table from (t, value of each of `columns`) rows, a repeated time being a
+    step; the other inputs at their start values."""
+    return input_signal(FMU, rows, columns)
 
 
-def run(fmu, inp, stop_time, log, start_values=None, interval=1e-3):
+P_SUPPLY = real_inputs(FMU)["p_supply"]  # Pa, the start value
+
+
+def run(
+    fmu: str, inp: np.ndarray, stop_time: float, log: Log, start_values: dict | None = None, interval: float = 1e-3
+) -> np.ndarray:
     return simulate_fmu(
         fmu,
         fmi_type="CoSimulation",
@@ -58,7 +68,7 @@ def run(fmu, inp, stop_time, log, start_values=None, interval=1e-3):
     )
 
 
-def assert_finite(r):
+def assert_finite(r: np.ndarray) -> None:
     for name in OUTPUTS:
         assert np.all(np.isfinite(r[name])), name
 
@@ -67,7 +77,7 @@ def test_current_beyond_the_rated_range_warns_once(fmu):
     # 0 -> 80 mA (1.6 times the rated 50 mA) -> -80 mA -> 1 A, the end of the input range.
     rows = [(0.0, 0.0), (0.1, 0.0), (0.1, 0.08), (0.3, 0.08), (0.3, -0.08), (0.5, -0.08), (0.5, 1.0), (0.6, 1.0)]
     log = Log()
-    r = run(fmu, signal([(t, i, 15e6, 0.0) for t, i in rows]), 0.6, log)
+    r = run(fmu, signal(rows, ("current",)), 0.6, log)
     assert r["time"][-1] == pytest.approx(0.6)
     assert_finite(r)
     warnings = log.of(WARNING)
@@ -84,13 +94,13 @@ def test_current_beyond_the_rated_range_warns_once(fmu):
 
 @pytest.mark.parametrize("p_supply", [0.0, 1.0, 35e6])
 def test_supply_pressure_at_the_ends_of_its_range(fmu, p_supply):
-    # From the start, and as a step from 15 MPa during a 40 mA brake application.
+    # From the start, and as a step from the start supply during a 40 mA brake application.
     for rows in (
         [(0.0, 0.04, p_supply), (0.3, 0.04, p_supply)],
-        [(0.0, 0.04, 15e6), (0.1, 0.04, 15e6), (0.1, 0.04, p_supply), (0.3, 0.04, p_supply)],
+        [(0.0, 0.04, P_SUPPLY), (0.1, 0.04, P_SUPPLY), (0.1, 0.04, p_supply), (0.3, 0.04, p_supply)],
     ):
         log = Log()
-        r = run(fmu, signal([(t, i, p, 0.0) for t, i, p in rows]), 0.3, log)
+        r = run(fmu, signal(rows), 0.3, log)
         assert r["time"][-1] == pytest.approx(0.3)
         assert_finite(r)
         assert not log.of(ERROR) and not log.of(DISCARD), log.messages
@@ -101,9 +111,9 @@ def test_supply_pressure_at_the_ends_of_its_range(fmu, p_supply):
 
 def test_supply_pressure_beyond_its_maximum_stops_the_simulation_with_the_bounds(fmu):
     log = Log()
-    rows = [(0.0, 0.04, 15e6), (0.1, 0.04, 15e6), (0.1, 0.04, 40e6), (0.3, 0.04, 40e6)]
+    rows = [(0.0, 0.04, P_SUPPLY), (0.1, 0.04, P_SUPPLY), (0.1, 0.04, 40e6), (0.3, 0.04, 40e6)]
     with pytest.raises(FMICallException) as e:
-        run(fmu, signal([(t, i, p, 0.0) for t, i, p in rows]), 0.3, log)
+        run(fmu, signal(rows), 0.3, log)
     assert "fmi2SetReal" in str(e.value)
     errors = log.of(ERROR)
     assert errors and errors[-1][1] == "logStatusError"
@@ -123,7 +133,7 @@ def test_supply_pressure_beyond_its_maximum_stops_the_simulation_with_the_bounds
 def test_parameters_outside_their_bounds_stop_at_initialization(fmu, name, value, expected):
     log = Log()
     with pytest.raises(FMICallException) as e:
-        run(fmu, signal([(0.0, 0.04, 15e6, 0.0), (0.1, 0.04, 15e6, 0.0)]), 0.1, log, start_values={name: value})
+        run(fmu, signal([(0.0, 0.04), (0.1, 0.04)], ("current",)), 0.1, log, start_values={name: value})
     assert "fmi2ExitInitializationMode" in str(e.value)
     message = log.of(ERROR)[-1][2]
     assert message.startswith("fmi2ExitInitializationMode: ") and expected in message, message
@@ -132,7 +142,7 @@ def test_parameters_outside_their_bounds_stop_at_initialization(fmu, name, value
 def test_unknown_valve_type_is_refused_when_set(fmu):
     log = Log()
     with pytest.raises(FMICallException) as e:
-        run(fmu, signal([(0.0, 0.0, 15e6, 0.0), (0.1, 0.0, 15e6, 0.0)]), 0.1, log, start_values={"valve": 3})
+        run(fmu, signal([(0.0, 0.0), (0.1, 0.0)], ("current",)), 0.1, log, start_values={"valve": 3})
     assert "fmi2SetInteger" in str(e.value)
     message = log.of(ERROR)[-1][2]
     assert message.startswith("fmi2SetInteger: valve") and "ValveType" in message, message
@@ -140,9 +150,8 @@ def test_unknown_valve_type_is_refused_when_set(fmu):
 
 def test_huge_brake_force_gives_no_nan(fmu):
     # A coupled brake model gone wild: +-1 MN on the piston.
-    rows = [(0.0, 0.04, 15e6, 0.0), (0.1, 0.04, 15e6, 0.0), (0.1, 0.04, 15e6, 1e6), (0.2, 0.04, 15e6, 1e6),
-            (0.2, 0.04, 15e6, -1e6), (0.3, 0.04, 15e6, -1e6)]
+    rows = [(0.0, 0.04, 0.0), (0.1, 0.04, 0.0), (0.1, 0.04, 1e6), (0.2, 0.04, 1e6), (0.2, 0.04, -1e6), (0.3, 0.04, -1e6)]
     log = Log()
-    r = run(fmu, signal(rows), 0.3, log)
+    r = run(fmu, signal(rows, ("current", "F_load")), 0.3, log)
     assert_finite(r)
     assert r["time"][-1] == pytest.approx(0.3) or log.of(DISCARD), "finished, or stopped with a discarded step"

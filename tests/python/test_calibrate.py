@@ -11,6 +11,7 @@ import os
 import re
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -21,6 +22,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 sys.path.insert(0, os.path.join(REPO, "validation"))
 import calibrate  # noqa: E402
 import calibration  # noqa: E402
+from fmpy_inputs import input_signal  # noqa: E402
 from metrics import step_figures  # noqa: E402
 
 FMU = os.environ.get("BPSV_FMU", os.path.join(REPO, "target", "fmu", "BrakePressureServoValve.fmu"))
@@ -36,17 +38,16 @@ def start():
     return {v.name: float(v.start) for v in md.modelVariables if v.causality == "parameter" and v.type == "Real"}
 
 
-def step_table(current, t_step=T_STEP, t_end=T_END):
-    rows = [(0.0, 0.0), (t_step, 0.0), (t_step, current), (t_end, current)]
-    return np.array([(t, i, 15e6, 0.0) for t, i in rows], dtype=[(n, float) for n in ("time", "current", "p_supply", "F_load")])
+def step_table(current: float, t_step: float = T_STEP, t_end: float = T_END) -> np.ndarray:
+    return input_signal(FMU, [(0.0, 0.0), (t_step, 0.0), (t_step, current), (t_end, current)])
 
 
-def simulate_step(params, current, t_step=T_STEP, t_end=T_END):
+def simulate_step(params: dict[str, float], current: float, t_step: float = T_STEP, t_end: float = T_END) -> np.ndarray:
     return simulate_fmu(FMU, fmi_type="CoSimulation", input=step_table(current, t_step, t_end), start_values=params,
                         output=["p_brake"], stop_time=t_end, output_interval=DT)
 
 
-def write_rig(path, params, current, seed, repeated_time=True):
+def write_rig(path: Path, params: dict[str, float], current: float, seed: int, repeated_time: bool = True) -> Path:
     """A rig file of a step at T_STEP made with the FMU at `params`, noise NOISE of the range.
     The step as a repeated time (current before and after it), or as a jump between samples."""
     r = simulate_step(params, current)
@@ -54,19 +55,19 @@ def write_rig(path, params, current, seed, repeated_time=True):
     p = r["p_brake"] + rng.normal(0.0, NOISE * np.ptp(r["p_brake"]), len(r))
     with open(path, "w") as f:
         f.write("time,current,p_brake\n")
-        for t, pb in zip(r["time"].tolist(), p.tolist()):
+        for t, pb in zip(r["time"].tolist(), p.tolist(), strict=True):
             if abs(t - T_STEP) < 1e-9 and repeated_time:
                 f.write(f"{t!r},0.0,{pb!r}\n")
             f.write(f"{t!r},{current if t >= T_STEP - 1e-9 else 0.0!r},{pb!r}\n")
     return path
 
 
-def run(*args, timeout=300):
+def run(*args: object, timeout: float = 300) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, CALIBRATE, "--fmu", FMU, *map(str, args)],
                           capture_output=True, text=True, timeout=timeout)
 
 
-def intervals(stdout):
+def intervals(stdout: str) -> dict[str, tuple[float, float | None]]:
     """{name: (fitted, half width)} from the printed table; half width None if not identifiable."""
     out = {}
     for line in stdout.splitlines():
@@ -76,11 +77,11 @@ def intervals(stdout):
     return out
 
 
-def fitted_values(ssv):
+def fitted_values(ssv: Path) -> dict[str, float]:
     return {p.name: float(p.value) for p in read_ssv(str(ssv)).parameters}
 
 
-def check_recovered(result, truth, ssv):
+def check_recovered(result: subprocess.CompletedProcess, truth: dict[str, float], ssv: Path) -> None:
     assert result.returncode == 0, result.stderr
     printed, values = intervals(result.stdout), fitted_values(ssv)
     assert set(printed) == set(truth) == set(values), result.stdout
@@ -91,7 +92,7 @@ def check_recovered(result, truth, ssv):
         assert abs(values[name] - true) <= half, (name, true, values[name], half, result.stdout)
 
 
-def rms_per_range(stdout):
+def rms_per_range(stdout: str) -> list[float]:
     """rms / range of each file's p_brake residual, from the printed table."""
     return [float(m.group(1)) for m in re.finditer(r"^\S+\s+p_brake\s+\S+\s+Pa\s+(\S+)$", stdout, re.M)]
 
@@ -151,8 +152,7 @@ def test_fit_ssv_applied_with_fmpy_reproduces_the_fitted_curve(two_parameter_fit
     start_values = {p.name: float(p.value) for p in ssv.parameters}
     # the rig file's rows as fmpy's input table (a repeated time is a step), as README shows
     rig = np.genfromtxt(d / "step40.csv", delimiter=",", names=True)
-    table = np.array([(t, i, 15e6, 0.0) for t, i in zip(rig["time"], rig["current"])],
-                     dtype=[(n, float) for n in ("time", "current", "p_supply", "F_load")])
+    table = input_signal(FMU, list(zip(rig["time"], rig["current"], strict=True)))
     r = simulate_fmu(FMU, fmi_type="CoSimulation", input=table, start_values=start_values, output=["p_brake"],
                      stop_time=rig["time"][-1], output_interval=DT)
     curve = np.genfromtxt(d / "fit.step40.csv", delimiter=",", names=True)
@@ -162,7 +162,7 @@ def test_fit_ssv_applied_with_fmpy_reproduces_the_fitted_curve(two_parameter_fit
     assert np.max(np.abs(r["p_brake"] - fitted)) <= 1e-9 * np.ptp(fitted)
 
 
-def overshoot(params, current=0.04):
+def overshoot(params: dict[str, float], current: float = 0.04) -> float:
     r = simulate_step(params, current, t_step=0.2, t_end=3.0)
     return step_figures(r["time"], r["p_brake"], 0.2, steady_tail=0.1)["overshoot"]
 
@@ -191,18 +191,18 @@ def test_a_start_point_the_fmu_cannot_simulate_is_an_error(tmp_path, start):
 class StubEvaluator:
     """A residual r(x) = x - 1 that cannot be evaluated above x = 1.5 (like an FMU failing there)."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.problem = type("P", (), {"names": ["a"], "sizes": [1]})()
         self.evaluations, self.messages = 0, []
 
-    def report(self, line):
+    def report(self, line: str) -> None:
         self.messages.append(line)
 
-    def many(self, points):
+    def many(self, points: list[np.ndarray]) -> list[np.ndarray | None]:
         self.evaluations += len(points)
         return [None if x[0] > 1.5 else np.array([x[0] - 1.0]) for x in points]
 
-    def failed_residual(self):
+    def failed_residual(self) -> np.ndarray:
         return np.array([calibration.FAILED])
 
 

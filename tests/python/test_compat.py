@@ -13,12 +13,14 @@ import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.cross_check import validate_result
-from fmpy.cross_check.validate_vendor_repo import read_csv as read_checked_csv, validate_repo
+from fmpy.cross_check.validate_vendor_repo import read_csv as read_checked_csv
+from fmpy.cross_check.validate_vendor_repo import validate_repo
 from fmpy.util import read_csv, read_ref_opt_file
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(REPO, "validation"))
 import compat  # noqa: E402
+from fmpy_inputs import input_signal  # noqa: E402
 from rig import EXPERIMENTS  # noqa: E402
 
 FMU = os.environ.get("BPSV_FMU", os.path.join(REPO, "target", "fmu", "BrakePressureServoValve.fmu"))
@@ -44,18 +46,17 @@ def test_each_fmu_defaults_to_its_valve_and_differs_only_there():
     assert (compat.default_valve(FMU), compat.default_valve(PROTOTYPE_FMU)) == (1, 2)
     assert a.guid != b.guid
     assert [v.name for v in a.modelVariables] == [v.name for v in b.modelVariables]
-    differ = [v.name for v, w in zip(a.modelVariables, b.modelVariables) if v.start != w.start]
+    differ = [v.name for v, w in zip(a.modelVariables, b.modelVariables, strict=True) if v.start != w.start]
     assert differ == ["valve"]
     # and it runs the prototype: as the default FMU does when given valve = 2, bit for bit
-    inp = np.array([(0.0, 0.04, 15e6, 0.0), (0.2, 0.04, 15e6, 0.0)],
-                   dtype=[(n, float) for n in ("time", "current", "p_supply", "F_load")])
+    inp = input_signal(FMU, [(0.0, 0.04), (0.2, 0.04)])
     run = lambda f, **kw: simulate_fmu(f, input=inp, stop_time=0.2, output=["p_brake", "x_spool"], **kw)  # noqa: E731
     mine, given = run(PROTOTYPE_FMU), run(FMU, start_values={"valve": 2})
     assert np.array_equal(mine["p_brake"], given["p_brake"]) and np.array_equal(mine["x_spool"], given["x_spool"])
     assert not np.array_equal(mine["p_brake"], run(FMU)["p_brake"])
 
 
-def files(model_dir):
+def files(model_dir: str) -> dict[str, str]:
     name = os.path.basename(model_dir)
     return {k: os.path.join(model_dir, name + k) for k in (".fmu", "_in.csv", "_ref.csv", "_ref.opt")}
 

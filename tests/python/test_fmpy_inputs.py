@@ -8,15 +8,17 @@ doStep, and changes nothing where the inputs are constant between jumps.
 import os
 import sys
 import time
+from collections.abc import Sequence
 
 import numpy as np
 import pytest
 from fmpy import extract, instantiate_fmu, read_model_description, simulate_fmu
+from fmpy.model_description import ModelDescription
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(REPO, "validation"))
-from fmpy_inputs import InterpolatingInput, simulate_fmu_interpolated  # noqa: E402
-from rig import EXPERIMENTS, Rig, signal  # noqa: E402
+from fmpy_inputs import InterpolatingInput, input_signal, simulate_fmu_interpolated  # noqa: E402
+from rig import EXPERIMENTS, Rig  # noqa: E402
 
 FMU = os.environ.get("BPSV_FMU", os.path.join(REPO, "target", "fmu", "BrakePressureServoValve.fmu"))
 H = 1e-3  # s, communication step and output interval
@@ -29,7 +31,9 @@ def fmu():
     return md, extract(FMU)
 
 
-def run(fmu, interpolate, experiment, outputs=("p_brake", "current")):
+def run(
+    fmu: tuple[ModelDescription, str], interpolate: bool, experiment: str, outputs: Sequence[str] = ("p_brake", "current")
+) -> tuple[np.ndarray, float, float]:
     """One simulate_fmu run (with the helper or fmpy's staircase) on a fresh instance whose
     doStep is timed; returns the result, the seconds spent in doStep and in the whole run."""
     md, unzipped = fmu
@@ -37,7 +41,7 @@ def run(fmu, interpolate, experiment, outputs=("p_brake", "current")):
     spent = [0.0]
     do_step = instance.doStep
 
-    def timed(**kwargs):
+    def timed(**kwargs: float) -> int:
         t0 = time.perf_counter()
         status = do_step(**kwargs)
         spent[0] += time.perf_counter() - t0
@@ -48,18 +52,18 @@ def run(fmu, interpolate, experiment, outputs=("p_brake", "current")):
     simulate = simulate_fmu_interpolated if interpolate else simulate_fmu
     t0 = time.perf_counter()
     try:
-        r = simulate(unzipped, input=signal(points), output=list(outputs), stop_time=stop, output_interval=H,
+        r = simulate(unzipped, input=input_signal(md, points), output=list(outputs), stop_time=stop, output_interval=H,
                      model_description=md, fmu_instance=instance)
     finally:
         instance.freeInstance()
     return r, spent[0], time.perf_counter() - t0
 
 
-def exact_ramp():
+def exact_ramp() -> np.ndarray:
     """p_brake on the 1 ms grid over the 40 mA ramp, the FMU given the exact slope of each
     segment (fmi2SetRealInputDerivatives) at solver.rtol 1e-9."""
     points, stop = EXPERIMENTS["ramp_40mA"]
-    tc, ic = (np.array(c) for c in zip(*points))
+    tc, ic = (np.array(c) for c in zip(*points, strict=True))
     rig = Rig(FMU)
     s = rig.instance(1, 0.0, params={"solver.rtol": 1e-9})
     cur, pb = rig.vr["current"], rig.vr["p_brake"]
@@ -83,7 +87,7 @@ def test_fmpy_own_input_derivatives_fail_for_three_real_inputs(fmu):
     md, unzipped = fmu
     points, stop = EXPERIMENTS["ramp_40mA"]
     with pytest.raises(ValueError, match="same size"):
-        simulate_fmu(unzipped, model_description=md, input=signal(points), output=["p_brake"], stop_time=stop,
+        simulate_fmu(unzipped, model_description=md, input=input_signal(md, points), output=["p_brake"], stop_time=stop,
                      output_interval=H, set_input_derivatives=True)
 
 
@@ -106,7 +110,7 @@ def test_ramp_interpolated_agrees_with_the_exact_solution_and_costs_less(fmu):
         best[interpolate] = (np.max(np.abs(r["p_brake"] - exact)), min(s for _, s, _ in runs), min(w for _, _, w in runs))
         if interpolate:
             points, _ = EXPERIMENTS["ramp_40mA"]
-            assert np.allclose(r["current"], np.interp(r["time"], *zip(*points)), rtol=0, atol=1e-12)
+            assert np.allclose(r["current"], np.interp(r["time"], *zip(*points, strict=True)), rtol=0, atol=1e-12)
     (err_i, time_i, wall_i), (err_h, time_h, wall_h) = best[True], best[False]
     print(f"\n40 mA ramp, 1 ms: interpolated error {err_i:.3g} Pa, {1e3 * time_i:.1f} ms in doStep, {1e3 * wall_i:.0f} ms in all; "
           f"held {err_h:.3g} Pa, {1e3 * time_h:.1f} ms in doStep, {1e3 * wall_h:.0f} ms in all (range {span:.4g} Pa)")

@@ -7,17 +7,21 @@ target/fmu/BrakePressureServoValve.fmu.
 
 import os
 import re
-
 import sys
+from typing import Any
 
 import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
+from fmpy.fmi2 import FMU2Slave
+from fmpy.model_description import ModelDescription
 from fmpy.validation import validate_fmu
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(REPO, "validation"))
+from fmpy_inputs import input_signal  # noqa: E402
 from metrics import step_figures, turning_points  # noqa: E402
+
 FMU = os.environ.get("BPSV_FMU", os.path.join(REPO, "target", "fmu", "BrakePressureServoValve.fmu"))
 
 T_STEP = 0.2  # s, time of the current step (paper, Figure 8a/b)
@@ -35,18 +39,19 @@ def md(fmu):
     return read_model_description(fmu)
 
 
-def signal(points):
+def signal(points: list[tuple[float, float]]) -> np.ndarray:
     """fmpy input table from (t, current) pairs, a repeated time being a step; the other
     inputs at their start values."""
-    rows = [(t, i, 15e6, 0.0) for t, i in points]
-    return np.array(rows, dtype=[(n, np.float64) for n in ("time", "current", "p_supply", "F_load")])
+    return input_signal(FMU, points)
 
 
-def step(current):
+def step(current: float) -> np.ndarray:
     return signal([(0.0, 0.0), (T_STEP, 0.0), (T_STEP, current), (T_END, current)])
 
 
-def simulate(fmu, inp, stop_time, valve=1, interval=1e-3, **kwargs):
+def simulate(
+    fmu: str, inp: np.ndarray, stop_time: float, valve: int = 1, interval: float = 1e-3, **kwargs: Any
+) -> np.ndarray:
     return simulate_fmu(
         fmu,
         fmi_type="CoSimulation",
@@ -59,14 +64,14 @@ def simulate(fmu, inp, stop_time, valve=1, interval=1e-3, **kwargs):
     )
 
 
-def at(result, t):
+def at(result: np.ndarray, t: float) -> np.void:
     """The sample at time t (the last one recorded there: after an input event)."""
     i = np.flatnonzero(np.isclose(result["time"], t, rtol=0, atol=1e-9))
     assert i.size, f"no sample at t = {t}"
     return result[i[-1]]
 
 
-def equilibrium(fmu, valve, current):
+def equilibrium(fmu: str, valve: int, current: float) -> float:
     """p_brake of the initial state: the model starts in equilibrium at its inputs."""
     r = simulate(fmu, signal([(0.0, current), (1e-3, current)]), 1e-3, valve=valve)
     return r["p_brake"][0]
@@ -121,13 +126,13 @@ def test_results_agree_across_communication_steps(fmu, valve):
         assert worst <= 1e-5, f"communication step {h} s differs by {worst:.2e} of {scale:.3e} Pa"
 
 
-RAMP = signal([(0.0, 0.0), (1.5, 0.04), (3.0, 0.04), (4.5, 0.0)])  # Figure 8c, from t = 0
+RAMP = [(0.0, 0.0), (1.5, 0.04), (3.0, 0.04), (4.5, 0.0)]  # Figure 8c, from t = 0
 
 
 @pytest.mark.parametrize("valve", [1, 2])
 def test_ramp_of_40_ma(fmu, valve):
     # 0 -> 40 mA over 1.5 s, hold 1.5 s, back to 0 over 1.5 s.
-    r = simulate(fmu, RAMP, 4.5, valve=valve)
+    r = simulate(fmu, signal(RAMP), 4.5, valve=valve)
     assert r["time"][-1] == pytest.approx(4.5)
     # fmpy holds the input over each step: it lags the ramp by one step.
     assert at(r, 0.75)["current"] == pytest.approx(0.02 - 0.04 / 1.5 * 1e-3, abs=1e-12)
@@ -146,7 +151,7 @@ def test_ramp_of_40_ma(fmu, valve):
     assert at(r, 4.4)["p_brake"] < at(r, 3.75)["p_brake"] < at(r, 3.1)["p_brake"]
 
 
-def analytic_brake_pressure(md, valve, current):
+def analytic_brake_pressure(md: ModelDescription, valve: int, current: float) -> float:
     """Eq 18 (TSBPSV) or Eq 19 (prototype) with the spool at null, from the parameters'
     start values: theta from Eq 1-2, the blocked pilot pressure from Eq 3 at p_ref."""
     p = {v.name: float(v.start) for v in md.modelVariables if v.causality == "parameter" and v.start is not None}
@@ -197,7 +202,7 @@ def test_overshoot_is_small_at_every_step_size(fmu, current):
     assert proto > tsb + 0.05, (tsb, proto)
 
 
-def slave(fmu, md, name):
+def slave(fmu: str, md: ModelDescription, name: str) -> FMU2Slave:
     from fmpy import extract
     from fmpy.fmi2 import FMU2Slave
 
@@ -216,7 +221,7 @@ def test_ramp_with_input_derivatives_follows_the_ramp(fmu, md):
     vr = {v.name: v.valueReference for v in md.modelVariables}
     h, n = 1e-3, 1500
 
-    def run(derivatives):
+    def run(derivatives: bool) -> tuple[np.ndarray, np.ndarray]:
         s = slave(fmu, md, "ramp")
         p, u = [], []
         for k in range(n):
@@ -246,7 +251,7 @@ def test_serialized_fmu_state_continues_identically(fmu, md):
     s = slave(fmu, md, "state")
     s.setReal([vr["current"]], [0.04])
 
-    def run(t):
+    def run(t: float) -> list[list[float]]:
         values = []
         for _ in range(100):
             s.doStep(currentCommunicationPoint=t, communicationStepSize=1e-3)
@@ -270,7 +275,7 @@ def test_integrator_failure_stops_the_simulation_cleanly(fmu, md):
     # Three integrator steps per communication step cannot reach t = 1 s: fmi2Discard.
     messages = []
 
-    def logger(component, instance, status, category, message):
+    def logger(component: object, instance: bytes, status: int, category: bytes, message: bytes) -> None:
         messages.append((status, category.decode(), message.decode()))
 
     r = simulate(fmu, step(0.04), T_END, interval=1.0, start_values={"solver.max_steps": 3}, logger=logger)

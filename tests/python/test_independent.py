@@ -33,7 +33,7 @@ def fmu():
 _scipy_cache = {}
 
 
-def scipy_run(valve, experiment):
+def scipy_run(valve: int, experiment: str) -> tuple[np.ndarray, dict[str, np.ndarray], dict[str, float]]:
     key = (valve, experiment)
     if key not in _scipy_cache:
         _scipy_cache[key] = simulate_scipy(valve, experiment, rtol=RTOL)

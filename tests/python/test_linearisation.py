@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
+from fmpy.model_description import ModelDescription
 from fmpy.validation import validate_fmu
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -32,7 +33,9 @@ def unzipped():
     shutil.rmtree(d, ignore_errors=True)
 
 
-def slave(md, unzipped, current, segments=4):
+def slave(
+    md: ModelDescription, unzipped: str, current: float, segments: int = 4
+) -> tuple[FMU2Slave, dict[str, int]]:
     vr = {v.name: v.valueReference for v in md.modelVariables}
     s = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier, instanceName="lin")
     s.instantiate()

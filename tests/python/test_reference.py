@@ -33,7 +33,7 @@ def rig():
     r.close()
 
 
-def compare(reference, computed, what):
+def compare(reference: dict[str, np.ndarray], computed: dict[str, np.ndarray], what: str) -> None:
     for column, ref in reference.items():
         scale = np.max(np.abs(ref))
         worst = np.max(np.abs(computed[column] - ref))
@@ -58,7 +58,7 @@ def test_static_characteristic_reproduces_its_reference(rig):
     reference = read_csv(os.path.join(REFERENCE, "static_characteristic.csv"))
     assert set(STATIC_OUTPUTS) <= set(reference)
     computed = {o: np.empty_like(reference["current"]) for o in STATIC_OUTPUTS}
-    for k, (valve, ps, current) in enumerate(zip(reference["valve"], reference["p_supply"], reference["current"])):
+    for k, (valve, ps, current) in enumerate(zip(reference["valve"], reference["p_supply"], reference["current"], strict=True)):
         values, _ = rig.equilibrium(int(valve), current, ps, outputs=STATIC_OUTPUTS)
         for o in STATIC_OUTPUTS:
             computed[o][k] = values[o]

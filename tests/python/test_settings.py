@@ -4,6 +4,7 @@ experiment's 1e-6 when not given), an explicit solver.rtol wins over it, and wit
 logging the messages are plain sentences under the declared categories."""
 
 import os
+from typing import Any
 
 import numpy as np
 import pytest
@@ -21,7 +22,7 @@ def fmu():
     return FMU
 
 
-def p_brake(fmu, **kwargs):
+def p_brake(fmu: str, **kwargs: Any) -> np.ndarray:
     r = simulate_fmu(fmu, fmi_type="CoSimulation", input=STEP, output=["p_brake"], stop_time=0.4, output_interval=1e-3, **kwargs)
     return r["p_brake"]
 
@@ -54,7 +55,7 @@ def test_tunable_parameters_and_log_categories_are_declared(fmu):
 def test_debug_logging_messages_are_plain_sentences(fmu):
     messages = []
 
-    def logger(component, instance, status, category, message):
+    def logger(component: object, instance: bytes, status: int, category: bytes, message: bytes) -> None:
         messages.append((status, category.decode(), message.decode()))
 
     p_brake(fmu, debug_logging=True, logger=logger, relative_tolerance=1e-6)

@@ -15,15 +15,18 @@ import argparse
 import os
 import sys
 import time
+from collections.abc import Sequence
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from model import REPO, Model  # noqa: E402
+sys.path.insert(1, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from fmpy_inputs import input_signal  # noqa: E402
+from model import REPO, Model, read_inputs  # noqa: E402
 
 FMU = os.environ.get("BPSV_FMU", os.path.join(REPO, "target", "fmu", "BrakePressureServoValve.fmu"))
-P_SUPPLY = 15e6
+P_SUPPLY = read_inputs()["p_supply"]  # Pa, the start value of the input (Table 3)
 DT = 1e-3  # output interval [s]
 VALVES = {1: "TSBPSV", 2: "prototype"}
 
@@ -35,14 +38,15 @@ EXPERIMENTS = {
     "ramp40": [(0.0, 0.0), (1.5, 0.04), (3.0, 0.04), (4.5, 0.0), (5.0, 0.0)],
 }
 OUTPUTS = ["p_brake", "p_return", "x_spool", "p_pilot"]
+Corners = Sequence[tuple[float, float]]
 
 
-def pieces(points):
+def pieces(points: Corners) -> list[tuple[float, float, float, float]]:
     """(t0, t1, i0, i1) for every piece of positive length."""
-    return [(t0, t1, i0, i1) for (t0, i0), (t1, i1) in zip(points[:-1], points[1:]) if t1 > t0]
+    return [(t0, t1, i0, i1) for (t0, i0), (t1, i1) in zip(points[:-1], points[1:], strict=True) if t1 > t0]
 
 
-def current_after(points, t):
+def current_after(points: Corners, t: float) -> float:
     """The current just after time t (after a step at t)."""
     for t0, t1, i0, i1 in pieces(points):
         if t0 <= t < t1:
@@ -50,7 +54,7 @@ def current_after(points, t):
     return points[-1][1]
 
 
-def held(points):
+def held(points: Corners) -> list[tuple[float, float]]:
     """The input as fmpy feeds it to a co-simulation FMU: the value at the start of each
     1 ms communication step, held over the step (a staircase lagging the ramp)."""
     k_end = int(round(points[-1][0] / DT))
@@ -61,7 +65,14 @@ def held(points):
     return out
 
 
-def simulate_scipy(valve, experiment, rtol=1e-10, atol_factor=None, method="Radau", hold=False):
+def simulate_scipy(
+    valve: int,
+    experiment: str,
+    rtol: float = 1e-10,
+    atol_factor: float | None = None,
+    method: str = "Radau",
+    hold: bool = False,
+) -> tuple[np.ndarray, dict[str, np.ndarray], dict[str, float]]:
     """The experiment with solve_ivp, piecewise between the input's corners (with
     hold=True: over every 1 ms step with the input held, as fmpy drives the FMU). Returns
     (time grid k*DT, {output: array}, stats)."""
@@ -81,10 +92,10 @@ def simulate_scipy(valve, experiment, rtol=1e-10, atol_factor=None, method="Rada
     for t0, t1, i0, i1 in pieces(points):
         slope = (i1 - i0) / (t1 - t0)
 
-        def fun(t, y, t0=t0, i0=i0, slope=slope):
+        def fun(t: float, y: np.ndarray, t0: float = t0, i0: float = i0, slope: float = slope) -> list[float]:
             return m.rhs(t, y, i0 + slope * (t - t0), P_SUPPLY)
 
-        def jac(t, y, t0=t0, i0=i0, slope=slope):
+        def jac(t: float, y: np.ndarray, t0: float = t0, i0: float = i0, slope: float = slope) -> np.ndarray:
             return m.jacobian(t, y, i0 + slope * (t - t0), P_SUPPLY)
 
         ka, kb = int(round(t0 / DT)), int(round(t1 / DT))
@@ -103,12 +114,9 @@ def simulate_scipy(valve, experiment, rtol=1e-10, atol_factor=None, method="Rada
     return grid, {k: np.asarray(out[k]) for k in OUTPUTS}, stats
 
 
-def fmu_input(points):
-    rows = [(t, i, P_SUPPLY, 0.0) for t, i in points]
-    return np.array(rows, dtype=[(n, np.float64) for n in ("time", "current", "p_supply", "F_load")])
-
-
-def simulate_fmu(valve, experiment, fmu=FMU, start_values=None):
+def simulate_fmu(
+    valve: int, experiment: str, fmu: str = FMU, start_values: dict[str, float] | None = None
+) -> tuple[np.ndarray, float]:
     """The experiment through the FMU with fmpy (CoSimulation, 1 ms output interval)."""
     from fmpy import simulate_fmu as fmpy_simulate
 
@@ -117,7 +125,7 @@ def simulate_fmu(valve, experiment, fmu=FMU, start_values=None):
     r = fmpy_simulate(
         fmu,
         fmi_type="CoSimulation",
-        input=fmu_input(points),
+        input=input_signal(fmu, points, p_supply=P_SUPPLY),
         start_values={"valve": valve, **(start_values or {})},
         output=OUTPUTS,
         stop_time=points[-1][0],
@@ -126,7 +134,9 @@ def simulate_fmu(valve, experiment, fmu=FMU, start_values=None):
     return r, time.perf_counter() - wall
 
 
-def compare(grid, ref, fmu_result, name="p_brake"):
+def compare(
+    grid: np.ndarray, ref: dict[str, np.ndarray], fmu_result: np.ndarray, name: str = "p_brake"
+) -> tuple[float, float, float, float]:
     """Deviation of the FMU from the scipy model at every FMU output sample, in percent of
     the experiment's range (of the scipy p_brake). Returns (worst %, time of worst, range)."""
     t = fmu_result["time"]
@@ -139,7 +149,7 @@ def compare(grid, ref, fmu_result, name="p_brake"):
     return 100.0 * abs(dev[j]) / scale, float(t[j]), scale, float(dev[j])
 
 
-def main():
+def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--rtol", type=float, default=1e-10)
     ap.add_argument("--fmu", default=FMU)

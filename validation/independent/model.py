@@ -15,6 +15,8 @@ table as MODEL.md). SI units, gauge pressures.
 import math
 import os
 import xml.etree.ElementTree as ET
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -32,7 +34,7 @@ DP_NOZZLE = 1e4  # laminar transition of the jet nozzle flow Qs [Pa] (Eq 16)
 V2_MIN = 1e-12  # |v| = sqrt(v^2 + 1e-12) in the line's Reynolds number [m2/s2]
 
 
-def read_parameters(path=XML):
+def read_parameters(path: str = XML) -> dict[str, float | int | bool]:
     """{name: value} of every parameter in the model description (start values)."""
     root = ET.parse(path).getroot()
     out = {}
@@ -47,10 +49,16 @@ def read_parameters(path=XML):
     return out
 
 
+def read_inputs(path: str = XML) -> dict[str, float]:
+    """{name: start value} of every input in the model description (0 where none is given)."""
+    root = ET.parse(path).getroot()
+    return {v.get("name"): float(v.get("start") or 0.0) for v in root.iter("Variable") if v.get("causality") == "input"}
+
+
 # --- smooth primitives ----------------------------------------------------------------
 
 
-def pos(z, eps):
+def pos(z: float, eps: float) -> float:
     """Positive part, a C1 parabola over |z| < eps."""
     if z >= eps:
         return z
@@ -59,7 +67,7 @@ def pos(z, eps):
     return (z + eps) * (z + eps) / (4.0 * eps)
 
 
-def dpos(z, eps):
+def dpos(z: float, eps: float) -> float:
     """Derivative of pos."""
     if z >= eps:
         return 1.0
@@ -68,12 +76,12 @@ def dpos(z, eps):
     return (z + eps) / (2.0 * eps)
 
 
-def upper_stop(x, v, limit, k, c, w):
+def upper_stop(x: float, v: float, limit: float, k: float, c: float, w: float) -> float:
     d = x - limit
     return -(k * pos(d, w) + c * v * dpos(d, w))
 
 
-def lower_stop(x, v, limit, k, c, w):
+def lower_stop(x: float, v: float, limit: float, k: float, c: float, w: float) -> float:
     d = limit - x
     return k * pos(d, w) - c * v * dpos(d, w)
 
@@ -88,7 +96,7 @@ class Oil:
 
     and below z_f = 1 Pa the compliance continued linearly with its slope at z_f."""
 
-    def __init__(self, beta, air, n, p_atm, p_vapour):
+    def __init__(self, beta: float, air: float, n: float, p_atm: float, p_vapour: float) -> None:
         self.cl = (1.0 - air) / beta
         self.a, self.n = air, n
         self.z0 = p_atm - p_vapour
@@ -98,13 +106,13 @@ class Oil:
         self.kf = (1.0 + 1.0 / n) / self.zf  # -(dc/dz)/c there
         self.sf = air * (1.0 - gf)
 
-    def compliance(self, p):
+    def compliance(self, p: float) -> float:
         z = p + self.z0
         if z >= self.zf:
             return self.cl + self.a / (self.n * z) * (self.z0 / z) ** (1.0 / self.n)
         return self.cl + self.cf * (1.0 + self.kf * (self.zf - z))
 
-    def stored(self, p):
+    def stored(self, p: float) -> float:
         z = p + self.z0
         if z >= self.zf:
             return self.cl * p + self.a * (1.0 - (self.z0 / z) ** (1.0 / self.n))
@@ -112,12 +120,12 @@ class Oil:
         return self.cl * p + self.sf - self.cf * (d + 0.5 * self.kf * d * d)
 
 
-def turbulent(dp, dp_tr):
+def turbulent(dp: float, dp_tr: float) -> float:
     """dp / (dp^2 + dp_tr^2)^(1/4): sqrt(dp) law with a laminar region (sign of dp)."""
     return dp / math.sqrt(math.sqrt(dp * dp + dp_tr * dp_tr))
 
 
-def jet_drop(dp, dp_tr):
+def jet_drop(dp: float, dp_tr: float) -> float:
     """Pressure drop driving a metering jet, for its steady flow force (MODEL.md):
     |dp| when turbulent, dp^2/dp_tr in the laminar region."""
     return dp * dp / math.sqrt(dp * dp + dp_tr * dp_tr)
@@ -127,7 +135,7 @@ def jet_drop(dp, dp_tr):
 
 
 class Model:
-    def __init__(self, valve=TSBPSV, params=None, **overrides):
+    def __init__(self, valve: int = TSBPSV, params: dict[str, float] | None = None, **overrides: float) -> None:
         p = dict(read_parameters() if params is None else params)
         p.update(overrides)
         self.p = p
@@ -169,15 +177,15 @@ class Model:
         self.c_rv = 2.0 * math.sqrt(self.k_rv * p["relief_valve.Mj"])
 
         # lines
-        def line(prefix, n, v_end):
+        def line(prefix: str, n: int, v_end: float) -> dict[str, Any]:
             d, L = p[prefix + ".d"], p[prefix + ".L"]
             area = math.pi * d * d / 4.0
-            l = L / n
-            vseg = area * l
+            seg = L / n  # segment length
+            vseg = area * seg
             vols = [vseg] * (n + 1)
             vols[0] = 0.5 * vseg + p[prefix + ".V_port"]
             vols[n] = 0.5 * vseg + v_end
-            return dict(d=d, area=area, l=l, inertance=rho * l / area, vols=vols, volume=area * L)
+            return dict(d=d, area=area, seg=seg, inertance=rho * seg / area, vols=vols, volume=area * L)
 
         v_line_b = math.pi * p["brake_line.d"] ** 2 / 4.0 * p["brake_line.L"]
         self.V_act = p["actuator.Vgb"] - v_line_b
@@ -197,18 +205,18 @@ class Model:
 
     # -- pieces used by the right-hand side and the initial state ------------------------
 
-    def nozzle_flow(self, ps, ph):
+    def nozzle_flow(self, ps: float, ph: float) -> float:
         return self.nozzle * turbulent(ps - ph, DP_NOZZLE)
 
-    def relief_area(self, xj):
+    def relief_area(self, xj: float) -> float:
         xp = pos(xj, EPS_OPENING)
         return math.pi * (self.p["relief_valve.D"] - xp * self.sincos_a) * xp * self.sin_a
 
-    def relief_flow(self, xj, p_in):
+    def relief_flow(self, xj: float, p_in: float) -> float:
         p = self.p
         return p["relief_valve.Cdj"] * self.relief_area(xj) * self.sq * turbulent(p_in, p["relief_valve.dp_tr"])
 
-    def _relief_preload(self):
+    def _relief_preload(self) -> tuple[float, float]:
         """xj0 from the quiescent flow (MODEL.md, "Preload"): the jet nozzle flow at p_ref
         into p_set, the lift that passes it at p_set (Eq 10-11), Eq 13 at rest."""
         p = self.p
@@ -225,7 +233,7 @@ class Model:
         xj0 = (pset * p["relief_valve.Aj"] - p["relief_valve.ks"] * xj * pset) / p["relief_valve.Kj"] - xj
         return xj, xj0
 
-    def jet_coefficients(self, ps):
+    def jet_coefficients(self, ps: float) -> tuple[float, float]:
         p = self.p
         pref = p["jet_pipe.p_ref"]
         pse = max(ps, 0.02 * pref)
@@ -233,11 +241,11 @@ class Model:
         kc = p["jet_pipe.kc"] * math.sqrt(pref / pse)
         return kq, kc
 
-    def current_eff(self, i):
+    def current_eff(self, i: float) -> float:
         imax = self.p["torque_motor.i_max"]
         return i / (1.0 + (i / (1.5 * imax)) ** 8) ** 0.125
 
-    def _nominal(self):
+    def _nominal(self) -> np.ndarray:
         nom = np.empty(self.n)
         nom[0:10] = [1e-3, 1.0, 1e7, 1e-4, 0.1, 1e-2, 0.1, 1e-4, 0.1, 1e6]
         nom[self.i_pb0 : self.i_qb] = 1e7
@@ -248,7 +256,7 @@ class Model:
 
     # -- right-hand side -----------------------------------------------------------------
 
-    def rhs(self, t, x, i, ps, F_load=0.0):
+    def rhs(self, t: float, x: Sequence[float] | np.ndarray, i: float, ps: float, F_load: float = 0.0) -> list[float]:
         """dx/dt at state x for current i, supply ps and load force F_load."""
         p = self.p
         x = x.tolist() if isinstance(x, np.ndarray) else list(x)
@@ -358,14 +366,24 @@ class Model:
         self._line(dx, self.rl, pr, qr, Q_BH + Qs, Qa + Qc, self.i_pr0, self.i_qr)
         return dx
 
-    def _line(self, dx, ln, pn, qs, q_in, q_out, ip, iq):
+    def _line(
+        self,
+        dx: list[float],
+        ln: dict[str, Any],
+        pn: list[float],
+        qs: list[float],
+        q_in: float,
+        q_out: float,
+        ip: int,
+        iq: int,
+    ) -> None:
         n = len(qs)
         vols, oil = ln["vols"], self.oil
         flows = [q_in] + qs + [q_out]
         for k in range(n + 1):
             dx[ip + k] = (flows[k] - flows[k + 1]) / (vols[k] * oil.compliance(pn[k]))
-        d, area, l, inert = ln["d"], ln["area"], ln["l"], ln["inertance"]
-        c = self.mu * l / (2.0 * d * d)
+        d, area, seg, inert = ln["d"], ln["area"], ln["seg"], ln["inertance"]
+        c = self.mu * seg / (2.0 * d * d)
         for k in range(n):
             v = qs[k] / area
             Re = math.sqrt(v * v + V2_MIN) * d / self.nu
@@ -374,7 +392,7 @@ class Model:
 
     # -- structure ---------------------------------------------------------------------
 
-    def sparsity(self):
+    def sparsity(self) -> np.ndarray:
         """Structural Jacobian pattern: S[i, j] = 1 where dx_i/dt may depend on x_j."""
         n, S = self.n, np.zeros((self.n, self.n), dtype=bool)
         nb, nr = self.nb, self.nr
@@ -383,7 +401,7 @@ class Model:
         pr = lambda k: self.i_pr0 + k  # noqa: E731
         qr = lambda k: self.i_qr + k - 1  # noqa: E731
 
-        def dep(i, *js):
+        def dep(i: int, *js: int) -> None:
             for j in js:
                 S[i, j] = True
 
@@ -417,14 +435,14 @@ class Model:
         assert S.shape == (n, n)
         return S
 
-    def column_groups(self):
+    def column_groups(self) -> list[np.ndarray]:
         """Columns of the sparsity pattern in groups that share no row (greedy colouring):
         one pair of evaluations per group gives all their columns of the Jacobian."""
         if getattr(self, "_groups", None) is None:
             S = self.sparsity()
             groups, rows = [], []
             for j in range(self.n):
-                for g, r in zip(groups, rows):
+                for g, r in zip(groups, rows, strict=True):
                     if not np.any(r & S[:, j]):
                         g.append(j)
                         r |= S[:, j]
@@ -436,7 +454,9 @@ class Model:
             self._S = S
         return self._groups
 
-    def jacobian(self, t, x, i, ps, F_load=0.0, rel=1e-6):
+    def jacobian(
+        self, t: float, x: np.ndarray, i: float, ps: float, F_load: float = 0.0, rel: float = 1e-6
+    ) -> np.ndarray:
         """Dense Jacobian by central differences over the column groups of the sparsity
         pattern, increment rel * max(|x_j|, nominal_j)."""
         groups, S = self.column_groups(), self._S
@@ -452,7 +472,7 @@ class Model:
                 J[rows, j] = d[rows] / (2.0 * h[j])
         return J
 
-    def outputs(self, x):
+    def outputs(self, x: np.ndarray) -> dict[str, np.ndarray]:
         """The FMU's outputs compared here, from a state (or an array of states, n x m)."""
         x = np.asarray(x)
         return {
@@ -469,7 +489,7 @@ class Model:
 
     # -- initial state ---------------------------------------------------------------------
 
-    def guess(self, i, ps):
+    def guess(self, i: float, ps: float) -> np.ndarray:
         """Analytic steady state of Eq 1-5 / 17-19 as a first guess."""
         p = self.p
         x = np.zeros(self.n)
@@ -479,7 +499,7 @@ class Model:
         ph = p["relief_valve.p_set"]
         ie = self.current_eff(i)
 
-        def pilot(th):
+        def pilot(th: float) -> float:
             z = kq * p["jet_pipe.r"] * th
             L = kc * p["jet_pipe.recovery"] * ps
             return z / (1.0 + (z / L) ** 8) ** 0.125 / kc
@@ -509,15 +529,19 @@ class Model:
         x[self.i_qr : self.n] = self.nozzle_flow(ps, ph)
         return x
 
-    def equilibrium(self, i=0.0, ps=15e6, F_load=0.0, tol=1e-9, maxit=100):
+    def equilibrium(
+        self, i: float = 0.0, ps: float | None = None, F_load: float = 0.0, tol: float = 1e-9, maxit: int = 100
+    ) -> np.ndarray:
         """f(x, u) = 0 by damped Newton on the nominal-scaled system (finite-difference
-        Jacobian), from the analytic guess; the residual is |f_i| / nominal_i."""
+        Jacobian), from the analytic guess; the residual is |f_i| / nominal_i. The supply `ps`
+        defaults to the start value of the input p_supply."""
+        ps = read_inputs()["p_supply"] if ps is None else ps
         nom = self.nominal
         # pressure rates in liquid units (times beta * c(p)): the flow imbalance, which does
         # not vanish near the vapour pressure as the rate does (MODEL.md, "Initial state")
         press = list(range(self.i_pb0, self.i_qb)) + list(range(self.i_pr0, self.i_qr)) + [9]
 
-        def F(z):
+        def F(z: np.ndarray) -> np.ndarray:
             x = z * nom
             f = np.array(self.rhs(0.0, x, i, ps, F_load))
             for k in press:

@@ -4,13 +4,14 @@ linearisation and sine sweeps, the feedback-area sweep, the sensitivity runs and
 of the regression tolerance. Each returns the raw results; report/metrics.py measures them.
 """
 
-from __future__ import annotations
-
 import os
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+from scipy.optimize import brentq
+
+from metrics import first_crossing, step_figures
 from rig import (
     EXPERIMENTS,
     OUTPUTS,
@@ -29,9 +30,6 @@ from rig import (
     rows_at,
     write_csv,
 )
-from scipy.optimize import brentq
-
-from metrics import first_crossing, step_figures
 
 Log = Callable[[str], None]
 
@@ -126,9 +124,8 @@ def step_statics(rig: Rig) -> dict[tuple[str, int], float]:
 
 def ramp_statics(rig: Rig) -> dict[int, tuple[float, float]]:
     """p_brake of the equilibria at 40 mA and at 0 mA, {valve: (Pa, Pa)}."""
-    return {
-        valve: (rig.equilibrium(valve, 0.04)[0]["p_brake"], rig.equilibrium(valve, 0.0)[0]["p_brake"]) for valve in VALVES
-    }
+    return {valve: (rig.equilibrium(valve, 0.04)[0]["p_brake"], rig.equilibrium(valve, 0.0)[0]["p_brake"])
+            for valve in VALVES}
 
 
 def step_sizes(rig: Rig, log: Log) -> dict[tuple[float, int], dict]:
@@ -140,7 +137,8 @@ def step_sizes(rig: Rig, log: Log) -> dict[tuple[float, int], dict]:
             log(f"{i * 1e3:.0f} mA step, {VALVES[valve]}")
             r = rig.simulate([(0.0, 0.0), (T_STEP, 0.0), (T_STEP, i), (1.5, i)], 1.5, valve)
             f = step_figures(r["time"], r["p_brake"], T_STEP, interpolate=True)
-            sizes[(i, valve)] = {"overshoot": f["overshoot"], "steady": f["steady"], "opening": float(np.max(r["x_spool"]))}
+            opening = float(np.max(r["x_spool"]))
+            sizes[(i, valve)] = {"overshoot": f["overshoot"], "steady": f["steady"], "opening": opening}
     return sizes
 
 
@@ -207,7 +205,8 @@ def frequency_runs(rig: Rig, log: Log) -> dict[int, dict[str, Any]]:
         exact = lin.response(F_SWEEP) / g0
         lin_db, lin_ph = 20 * np.log10(np.abs(exact)), np.array([sweep.lin_phase(f) for f in F_SWEEP])
         for amp in AMPLITUDES:
-            log(f"frequency response {name}: sine sweep ±{amp * 1e3:g} mA around {BIAS * 1e3:.0f} mA, {len(F_SWEEP)} frequencies")
+            log(f"frequency response {name}: sine sweep ±{amp * 1e3:g} mA around {BIAS * 1e3:.0f} mA, "
+                f"{len(F_SWEEP)} frequencies")
             entry["sweeps"][amp] = {**sweep.run(amp), "lin_db": lin_db, "lin_ph": lin_ph}
         out[valve] = entry
     return out

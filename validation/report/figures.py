@@ -3,10 +3,7 @@ Each function draws one figure from the runs and their metrics and returns its p
 relative to validation/, as the report links it.
 """
 
-from __future__ import annotations
-
 import os
-from typing import Any
 
 import matplotlib
 import numpy as np
@@ -36,7 +33,7 @@ def save(fig: Figure, name: str) -> str:
 # --- static characteristic ------------------------------------------------------------------
 
 
-def static_characteristic(current: Any, data: dict, figures: dict, p_supply: float) -> str:
+def static_characteristic(current: np.ndarray, data: dict, figures: dict, p_supply: float) -> str:
     fig, ax = plt.subplots(2, 2, figsize=(12, 8.5))
     i = current
     for valve, name in VALVES.items():
@@ -91,8 +88,8 @@ def step(name: str, runs: dict, steps: dict) -> str:
         a.grid(True, alpha=0.3)
     ax[0].legend(fontsize=8, loc="lower right")
     if name == "step_20mA":
-        ax[1].text(0.98, 0.04, "paper: no overshoot figure for 20 mA;\n\"no obvious overshoot\" in its simulation (Sec. 4)",
-                   transform=ax[1].transAxes, ha="right", va="bottom", fontsize=8, bbox=NOTE_BOX)
+        note = "paper: no overshoot figure for 20 mA;\n\"no obvious overshoot\" in its simulation (Sec. 4)"
+        ax[1].text(0.98, 0.04, note, transform=ax[1].transAxes, ha="right", va="bottom", fontsize=8, bbox=NOTE_BOX)
     fig.tight_layout()
     return save(fig, f"{name}.png")
 
@@ -172,7 +169,7 @@ def _a2_steps(ax: Axes, cases: list[dict]) -> None:
     ax.legend(fontsize=7, ncol=2)
 
 
-def _a2_overshoot(ax: Axes, ok: list[dict], fx: Any) -> None:
+def _a2_overshoot(ax: Axes, ok: list[dict], fx: np.ndarray) -> None:
     for name, marker in (("step_20mA", "s"), ("step_40mA", "o")):
         reg = np.array([r["regulates40"] if name == "step_40mA" else r["regulates20"] for r in ok])
         ov = np.array([r[name + "_fig"]["overshoot"] * 100 for r in ok])

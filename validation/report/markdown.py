@@ -3,8 +3,6 @@ the runs (report/experiments.py), their metrics (report/metrics.py) and the figu
 paths (report/figures.py), and the report around them with its summary.
 """
 
-from __future__ import annotations
-
 import os
 from typing import Any
 
@@ -103,7 +101,8 @@ the actuator leakage draws the brake volume down.
 - Prototype: no threshold; at 0 mA it already holds {mpa(figures[(2, p_supply)]['p0'])} MPa, above the back pressure
   {mpa(figures[(2, p_supply)]['floor'])} MPa: the return pressure pushes its spool open over `A_h` (the positive
   feedback of the return oil the paper blames for its steady error), and the slope is
-  {figures[(2, p_supply)]['slope'] / figures[(1, p_supply)]['slope']:.2f} of the TSBPSV's (larger feedback shoulder `Ac`, feedback spring).
+  {figures[(2, p_supply)]['slope'] / figures[(1, p_supply)]['slope']:.2f} of the TSBPSV's (larger feedback shoulder \
+`Ac`, feedback spring).
 - Negative currents hold the brake at the back pressure (the spool opens B to H).
 - Supply dependence: the slope is proportional to the supply pressure (slope / supply is the same
   at 10, 15 and 21 MPa), because the model scales the jet-pipe coefficients with `√p_s`
@@ -118,7 +117,10 @@ the actuator leakage draws the brake volume down.
 def step_rows(steps: dict) -> list[list[str]]:
     rows = []
     for (name, valve), f in steps.items():
-        paper = f"{PAPER_OVERSHOOT[valve] * 100:.0f} % (measured)" if name == "step_40mA" else "no obvious overshoot (simulation, Sec. 4)"
+        if name == "step_40mA":
+            paper = f"{PAPER_OVERSHOOT[valve] * 100:.0f} % (measured)"
+        else:
+            paper = "no obvious overshoot (simulation, Sec. 4)"
         rows.append([TITLES[name], VALVES[valve], mpa(f["steady"]), mpa(f["static"]), f"{f['sse'] * 100:+.1e} %",
                      f"**{f['overshoot'] * 100:.1f} %**", paper, f"{f['abs_overshoot'] / 1e6:.3f}",
                      f"{f['rise_time'] * 1e3:.1f}", f"{f['peak_time'] * 1e3:.0f}", f"{f['settling_time'] * 1e3:.0f}",
@@ -139,12 +141,13 @@ def target_rows(steps: dict) -> list[list[str]]:
 def ramp_rows(ramp: dict) -> list[list[str]]:
     rows = []
     for valve, q in ramp.items():
+        (rise, i_rise), (fall, i_fall) = q["err_rise"], q["err_fall"]
         rows.append([VALVES[valve], mpa(q["peak"]), f"{q['osc'][0]} / {q['osc'][1]}",
-                          f"{q['osc_fine'][0]} / {q['osc_fine'][1]}",
-                          f"{q['err_rise_lin'] / 1e3:.0f} / {q['err_fall_lin'] / 1e3:.0f}",
-                          f"{q['err_rise'][0] / 1e3:+.0f} at {q['err_rise'][1] * 1e3:.1f} mA / {q['err_fall'][0] / 1e3:+.0f} at {q['err_fall'][1] * 1e3:.1f} mA",
-                          f"{q['hysteresis'] / 1e3:.0f}", mpa(q["hold"]), f"{q['sse_hold'] * 100:+.2f} %", mpa(q["end"]),
-                          mpa(q["static0"])])
+                     f"{q['osc_fine'][0]} / {q['osc_fine'][1]}",
+                     f"{q['err_rise_lin'] / 1e3:.0f} / {q['err_fall_lin'] / 1e3:.0f}",
+                     f"{rise / 1e3:+.0f} at {i_rise * 1e3:.1f} mA / {fall / 1e3:+.0f} at {i_fall * 1e3:.1f} mA",
+                     f"{q['hysteresis'] / 1e3:.0f}", mpa(q["hold"]), f"{q['sse_hold'] * 100:+.2f} %", mpa(q["end"]),
+                     mpa(q["static0"])])
     return rows
 
 
@@ -220,7 +223,8 @@ Steps 0 → i at 0.2 s, run to 1.5 s, 15 MPa (the targets: TSBPSV at most 7 % be
         "prototype σp", "prototype steady pb [MPa]", "prototype largest xv [µm]"], size_rows)}
 
 The TSBPSV's overshoot stays between {min(tsb) * 100:.1f} % and {max(tsb) * 100:.1f} % over the step sizes; the
-prototype overshoots {"more at every size" if proto_above else "**not** more at every size"}. The spool's largest opening grows with the step
+prototype overshoots {"more at every size" if proto_above else "**not** more at every size"}. The spool's largest \
+opening grows with the step
 (travel {x_max * 1e6:.0f} µm): the loop stays proportional, and the steady flow force of the metering jet,
 which grows with the pressure drop across the open edge, damps the small steps as much as the
 large one (MODEL.md, *What sets the step response*, with the evidence and the candidates
@@ -230,10 +234,12 @@ Where the model departs from the paper:
 
 - **The paper's simulation shows "no obvious overshoot"** (Section 4, Figure 8; Section 5.2:
   its 20 mA measurement agrees with it in overshoot), its measurement 5 % (TSBPSV, 40 mA) and
-  20 % (prototype). The model overshoots {t20['overshoot'] * 100:.1f} % at 20 mA and {t40['overshoot'] * 100:.1f} % at 40 mA: a small
+  20 % (prototype). The model overshoots {t20['overshoot'] * 100:.1f} % at 20 mA and {t40['overshoot'] * 100:.1f} % \
+at 40 mA: a small
   overshoot of the same size at every step, which the paper's figures, read as curves, would
   show as "no obvious overshoot"; nothing in the one parameter set is tuned to the 20 mA step.
-- The prototype's 20 mA step overshoots {steps[('step_20mA', 2)]['overshoot'] * 100:.0f} % ({steps[('step_20mA', 2)]['oscillations']} turning points after
+- The prototype's 20 mA step overshoots {steps[('step_20mA', 2)]['overshoot'] * 100:.0f} % \
+({steps[('step_20mA', 2)]['oscillations']} turning points after
   the peak): its softer position feedback leaves it underdamped at every step size.
 - The steady-state errors against the model's own static characteristic are at the level of
   rounding: every step has settled by 3 s. The paper attributes the prototype's steady error to
@@ -289,11 +295,13 @@ def frequency_rows(out: dict) -> list[list[str]]:
     rows = []
     for valve, name in VALVES.items():
         e = out[valve]
-        rows.append([name, "linearisation", hz(e["bw"]), hz(e["f90"]), f"{e['peak_db']:+.1f} dB at {e['peak_f']:.1f} Hz", "–", "–"])
+        peak = f"{e['peak_db']:+.1f} dB at {e['peak_f']:.1f} Hz"
+        rows.append([name, "linearisation", hz(e["bw"]), hz(e["f90"]), peak, "–", "–"])
         for amp in AMPLITUDES:
             s = e["sweeps"][amp]
-            rows.append([name, f"sine sweep ±{amp * 1e3:g} mA", hz(s["bw"]), hz(s["f90"]), f"{s['db'].max():+.1f} dB (grid)",
-                         f"{s['ddb']:.2g} dB / {s['dph']:.2g}°", f"{s['resid'].max() * 100:.2g} %"])
+            rows.append([name, f"sine sweep ±{amp * 1e3:g} mA", hz(s["bw"]), hz(s["f90"]),
+                         f"{s['db'].max():+.1f} dB (grid)", f"{s['ddb']:.2g} dB / {s['dph']:.2g}°",
+                         f"{s['resid'].max() * 100:.2g} %"])
     return rows
 
 
@@ -304,14 +312,17 @@ def frequency_details(out: dict) -> list[str]:
         e = out[valve]
         r = []
         for k, f in enumerate(F_SWEEP):
-            cells = [f"{f:.2f}", f"{e['sweeps'][AMPLITUDES[0]]['lin_db'][k]:+.2f} / {e['sweeps'][AMPLITUDES[0]]['lin_ph'][k]:.1f}"]
+            lin = e["sweeps"][AMPLITUDES[0]]
+            cells = [f"{f:.2f}", f"{lin['lin_db'][k]:+.2f} / {lin['lin_ph'][k]:.1f}"]
             for amp in AMPLITUDES:
                 s = e["sweeps"][amp]
-                cells += [f"{s['db'][k]:+.2f} / {s['phase'][k]:.1f}", f"{s['x_amp'][k] * 1e6:.2g}", f"{s['resid'][k] * 100:.2g} %"]
+                cells += [f"{s['db'][k]:+.2f} / {s['phase'][k]:.1f}", f"{s['x_amp'][k] * 1e6:.2g}",
+                          f"{s['resid'][k] * 100:.2g} %"]
             r.append(cells)
-        details.append(f"<details><summary>{name}: every frequency</summary>\n\n" + table(
-            ["f [Hz]", "linearisation [dB / deg]", f"sweep ±{AMPLITUDES[0] * 1e3:g} mA [dB / deg]", "spool amplitude [µm]",
-             "harmonic residual", f"sweep ±{AMPLITUDES[1] * 1e3:g} mA [dB / deg]", "spool amplitude [µm]", "harmonic residual"], r) + "\n\n</details>")
+        header = ["f [Hz]", "linearisation [dB / deg]", f"sweep ±{AMPLITUDES[0] * 1e3:g} mA [dB / deg]",
+                  "spool amplitude [µm]", "harmonic residual", f"sweep ±{AMPLITUDES[1] * 1e3:g} mA [dB / deg]",
+                  "spool amplitude [µm]", "harmonic residual"]
+        details.append(f"<details><summary>{name}: every frequency</summary>\n\n" + table(header, r) + "\n\n</details>")
     return details
 
 
@@ -324,7 +335,10 @@ def frequency_section(out: dict, static: dict, path: str, underlap: float, p_sup
     resid_res = 100 * min(b["resid"][m].min() for b, m in zip(big, near, strict=True))
     resid_res_max = 100 * max(b["resid"][m].max() for b, m in zip(big, near, strict=True))
     resid_max = 100 * max(b["resid"].max() for b in big)
-    lower = all(b["bw"] is not None and out[v]["bw"] is not None and b["bw"] < out[v]["bw"] for v, b in zip(VALVES, big, strict=True))
+    lower = all(
+        b["bw"] is not None and out[v]["bw"] is not None and b["bw"] < out[v]["bw"]
+        for v, b in zip(VALVES, big, strict=True)
+    )
     bw_text = ("The large signal's −3 dB bandwidth and −90° frequency are lower than the "
                "linearisation's (table)." if lower else "")
     modes1 = ", ".join(f"{f:.0f} Hz (ζ {z:.2f})" for f, z in e1["modes"][:4])
@@ -348,20 +362,28 @@ static gain of the linearisation ({e1['g0'] / 1e9:.3f} MPa/mA TSBPSV, {e2['g0'] 
 
 ![frequency response]({path})
 
-{table(["valve", "from", "−3 dB bandwidth [Hz]", "−90° frequency [Hz]", "peak", "largest difference to the linearisation", "largest harmonic residual"], rows)}
+{table(["valve", "from", "−3 dB bandwidth [Hz]", "−90° frequency [Hz]", "peak",
+        "largest difference to the linearisation", "largest harmonic residual"], rows)}
 
 - Both valves have a resonant pressure loop (spool and brake volume): TSBPSV
-  {e1['peak_db']:+.1f} dB at {e1['peak_f']:.0f} Hz, prototype {e2['peak_db']:+.1f} dB at {e2['peak_f']:.0f} Hz, the frequency-domain
+  {e1['peak_db']:+.1f} dB at {e1['peak_f']:.0f} Hz, prototype {e2['peak_db']:+.1f} dB at {e2['peak_f']:.0f} Hz, the \
+frequency-domain
   side of their step overshoots (5 % and 20 %). The −3 dB bandwidth is the first crossing
   above the resonance. A second resonance, the piston on its oil column (MODEL.md, actuator),
-  lifts the gain back to {e1['res2_db']:+.1f} dB at {e1['res2_f']:.0f} Hz (TSBPSV) and {e2['res2_db']:+.1f} dB at {e2['res2_f']:.0f} Hz
+  lifts the gain back to {e1['res2_db']:+.1f} dB at {e1['res2_f']:.0f} Hz (TSBPSV) and {e2['res2_db']:+.1f} dB at \
+{e2['res2_f']:.0f} Hz
   (prototype). Lowest modes of the TSBPSV's linearisation (frequency, damping ratio): {modes1}.
 - **Agreement at ±{AMPLITUDES[1] * 1e3:g} mA**: the sweep and the linearisation agree within
-  {max(out[v]['sweeps'][AMPLITUDES[1]]['ddb'] for v in VALVES):.2g} dB and {max(out[v]['sweeps'][AMPLITUDES[1]]['dph'] for v in VALVES):.2g}° at every frequency, for both valves: the
+  {max(out[v]['sweeps'][AMPLITUDES[1]]['ddb'] for v in VALVES):.2g} dB and \
+{max(out[v]['sweeps'][AMPLITUDES[1]]['dph'] for v in VALVES):.2g}° at every frequency, for both valves: the
   FMU's directional derivatives are its small-signal dynamics.
 - **At ±{AMPLITUDES[0] * 1e3:g} mA the response is amplitude dependent**: up to
-  {max(out[v]['sweeps'][AMPLITUDES[0]]['ddb'] for v in VALVES):.1f} dB and {max(out[v]['sweeps'][AMPLITUDES[0]]['dph'] for v in VALVES):.0f}° from the linearisation around the resonance. The spool then moves
-  by up to {max(out[v]['sweeps'][AMPLITUDES[0]]['x_amp'].max() for v in VALVES) * 1e6:.0f} µm (at ±{AMPLITUDES[1] * 1e3:g} mA by at most {max(out[v]['sweeps'][AMPLITUDES[1]]['x_amp'].max() for v in VALVES) * 1e6:.1f} µm), far beyond the
+  {max(out[v]['sweeps'][AMPLITUDES[0]]['ddb'] for v in VALVES):.1f} dB and \
+{max(out[v]['sweeps'][AMPLITUDES[0]]['dph'] for v in VALVES):.0f}° from the linearisation around the resonance. The \
+spool then moves
+  by up to {max(out[v]['sweeps'][AMPLITUDES[0]]['x_amp'].max() for v in VALVES) * 1e6:.0f} µm (at \
+±{AMPLITUDES[1] * 1e3:g} mA by at most \
+{max(out[v]['sweeps'][AMPLITUDES[1]]['x_amp'].max() for v in VALVES) * 1e6:.1f} µm), far beyond the
   {underlap * 1e6:.0f} µm underlap (`spool.underlap`): it leaves the region in which both metering edges are
   open, whose flow gain (both edges together) the linearisation sees, and the
   pressure-dependent single-edge flows `Q ∝ √Δp` across P→B and B→H make the response
@@ -385,9 +407,15 @@ def a2_rows(res: list[dict], x_max: float) -> list[list[str]]:
             continue
         f40, f20 = r["step_40mA_fig"], r["step_20mA_fig"]
         err = "–" if r["eq18"] is None else f"{(r['eq40']['p_brake'] - r['eq18']) / r['eq18'] * 100:+.2f} %"
-        reg = "yes" if r["regulates40"] else ("no: saturated at supply, spool on its stop" if abs(r["eq40"]["x_spool"]) >= 0.95 * x_max else "no: saturated at supply")
+        if r["regulates40"]:
+            reg = "yes"
+        elif abs(r["eq40"]["x_spool"]) >= 0.95 * x_max:
+            reg = "no: saturated at supply, spool on its stop"
+        else:
+            reg = "no: saturated at supply"
         bw = hz(r.get("bw")) if "lin_error" not in r else "no equilibrium ¹"
-        rows.append([f"{r['factor']:g}", f"{r['A2']:.3g}", reg, mpa(r["eq40"]["p_brake"]), mpa(r["eq18"]) if r["eq18"] is not None else "–", err,
+        eq18 = mpa(r["eq18"]) if r["eq18"] is not None else "–"
+        rows.append([f"{r['factor']:g}", f"{r['A2']:.3g}", reg, mpa(r["eq40"]["p_brake"]), eq18, err,
                      f"{f40['overshoot'] * 100:.1f} %" + ("" if r["regulates40"] else " (sat.)"),
                      f"{f20['overshoot'] * 100:.1f} %" + ("" if r["regulates20"] else " (sat.)"),
                      f"{f40['rise_time'] * 1e3:.1f}", bw, hz(r.get("f90"))])
@@ -399,7 +427,9 @@ def a2_handled(res: list[dict]) -> str:
     no_lin = [r for r in res if "lin_error" in r]
     failed = [r for r in res if "error" in r]
     run_eq = ", ".join(f"{r['factor']:g}" for r in no_lin)
-    failed_text = "" if not failed else " except A2 = " + ", ".join(f"{r['factor']:g}" for r in failed) + " × nominal (table)"
+    failed_text = ""
+    if failed:
+        failed_text = " except A2 = " + ", ".join(f"{r['factor']:g}" for r in failed) + " × nominal (table)"
     if not no_lin and not failed:
         handled = "The FMU runs every case (steps, equilibria, linearisation) without failing."
     elif not no_lin:
@@ -407,7 +437,8 @@ def a2_handled(res: list[dict]) -> str:
     else:
         message = no_lin[0]["lin_error"].split(": ", 1)[-1]
         handled = (f"The steps and equilibria run for every case{failed_text}; at A2 = {run_eq} × nominal the FMU "
-                   f"finds no initial state at {BIAS * 1e3:.0f} mA (¹: `fmi2ExitInitializationMode` fails, \"{message}\"), "
+                   f"finds no initial state at {BIAS * 1e3:.0f} mA "
+                   f"(¹: `fmi2ExitInitializationMode` fails, \"{message}\"), "
                    "so there is no linearisation (the equilibrium there is run to steady state instead).")
     return handled
 
@@ -431,19 +462,23 @@ spool off its stops.
 
 ![A2 sweep]({path})
 
-{table(["A2 / nominal", "A2 [m²]", "regulates at 40 mA", "steady pb at 40 mA [MPa]", "Eq 18 [MPa]", "steady error against Eq 18",
-        "overshoot 40 mA", "overshoot 20 mA", "rise 40 mA [ms]", f"−3 dB at {BIAS * 1e3:.0f} mA [Hz]", f"−90° at {BIAS * 1e3:.0f} mA [Hz]"], rows)}
+{table(["A2 / nominal", "A2 [m²]", "regulates at 40 mA", "steady pb at 40 mA [MPa]", "Eq 18 [MPa]",
+        "steady error against Eq 18", "overshoot 40 mA", "overshoot 20 mA", "rise 40 mA [ms]",
+        f"−3 dB at {BIAS * 1e3:.0f} mA [Hz]", f"−90° at {BIAS * 1e3:.0f} mA [Hz]"], rows)}
 
 - **A2 = 0 removes the pressure feedback**: nothing closes the spool once the pilot pressure
   has overcome the spring preload, it goes to its stop and the brake pressure rises to the
-  supply ({mpa(res[0]['eq40']['p_brake'])} MPa at 40 mA, {mpa(res[0]['eq20']['p_brake'])} MPa at 20 mA): the valve switches rather than
+  supply ({mpa(res[0]['eq40']['p_brake'])} MPa at 40 mA, {mpa(res[0]['eq20']['p_brake'])} MPa at 20 mA): the valve \
+switches rather than
   regulates. {handled}
 - Eq 18 asks for more than the supply at 40 mA below A2 ≈ {a2_min / a2:.2f} × nominal ({a2_min:.3g} m²);
   there the valve saturates at the supply as well.
 - Where it regulates, the pressure follows Eq 18 (∝ 1/A2) within the spool's offset from null,
   and a larger area makes the pressure loop stiffer and less damped: the 40 mA overshoot grows from
-  {pct(next(r for r in res if r['regulates40'])['step_40mA_fig']['overshoot'])} at the smallest regulating area to {pct(nom['step_40mA_fig']['overshoot'])} at nominal and {pct(big['step_40mA_fig']['overshoot'])} at 2 × A2, and the
-  bandwidth at {BIAS * 1e3:.0f} mA from {hz(first_bw['bw'])} Hz ({first_bw['factor']:g} × A2, the smallest area that regulates at {BIAS * 1e3:.0f} mA) to
+  {pct(next(r for r in res if r['regulates40'])['step_40mA_fig']['overshoot'])} at the smallest regulating area to \
+{pct(nom['step_40mA_fig']['overshoot'])} at nominal and {pct(big['step_40mA_fig']['overshoot'])} at 2 × A2, and the
+  bandwidth at {BIAS * 1e3:.0f} mA from {hz(first_bw['bw'])} Hz ({first_bw['factor']:g} × A2, the smallest area that \
+regulates at {BIAS * 1e3:.0f} mA) to
   {hz(nom.get('bw'))} Hz at nominal and {hz(big.get('bw'))} Hz at 2 × A2. The steady pressure at a given
   current falls as 1/A2, so the area trades pressure gain for speed and damping.
 """
@@ -487,7 +522,11 @@ def sensitivity_table(group: str, params: list[dict], results: dict, valve: int,
                          f"{cell(c[0.5], 'overshoot', nominal)} / {cell(c[1.5], 'overshoot', nominal)}",
                          f"{cell(c[0.5], 'rise', nominal)} / {cell(c[1.5], 'rise', nominal)}",
                          "–" if e["influence"] is None else f"{e['influence'] * 100:.1f} %"])
-    head = (f"### {vname}: {'parameters the paper did not give' if group == 'chosen' else 'Table 1 values whose unit or exponent was reinterpreted'}\n\n"
+    if group == "chosen":
+        title = "parameters the paper did not give"
+    else:
+        title = "Table 1 values whose unit or exponent was reinterpreted"
+    head = (f"### {vname}: {title}\n\n"
             f"Nominal: steady {mpa(nominal['steady'])} MPa, overshoot {nominal['overshoot'] * 100:.1f} %, rise time "
             f"{nominal['rise_time'] * 1e3:.1f} ms.\n\n")
     body = table(["rank", "parameter", "start", "steady pb −50 % / +50 %", "overshoot [%] −50 % / +50 %",
@@ -561,7 +600,8 @@ def reference_section(accuracy: dict, probe_results: list[tuple[str, dict[str, f
 `validation/reference/` holds each experiment as the FMU computes it: the steps and the ramp for
 each valve (columns `time` and {", ".join(f"`{c}`" for c in OUTPUTS)}; 1 ms samples over the steps'
 transient 0.19 … 0.5 s, 10 ms elsewhere and over the ramp) and the static characteristic
-(`valve`, `p_supply`, `current`, {", ".join(f"`{c}`" for c in STATIC_OUTPUTS)} for every current and supply above). Headers are
+(`valve`, `p_supply`, `current`, {", ".join(f"`{c}`" for c in STATIC_OUTPUTS)} for every current and supply above). \
+Headers are
 the model description's variable names, SI units.
 
 `tests/python/test_reference.py` reruns every experiment (one simulation each) and requires
@@ -606,13 +646,15 @@ def summary_rows(steps: dict, ramp: dict, static: dict, freq: dict, p_supply: fl
                          "no oscillation (Section 4)", "agrees"])
     for valve, name in VALVES.items():
         f = static["figures"][(valve, p_supply)]
-        summary_rows.append([f"static slope / threshold, {name}", f"{f['slope'] / 1e9:.4f} MPa/mA / {f['threshold'] * 1e3:.2f} mA",
+        summary_rows.append([f"static slope / threshold, {name}",
+                             f"{f['slope'] / 1e9:.4f} MPa/mA / {f['threshold'] * 1e3:.2f} mA",
                              "not given", ""])
     for valve, name in VALVES.items():
         e = freq[valve]
         s = e["sweeps"][AMPLITUDES[0]]
         summary_rows.append([f"−3 dB / −90° at {BIAS * 1e3:.0f} mA, {name}",
-                             f"{hz(e['bw'])} / {hz(e['f90'])} Hz (linearisation); {hz(s['bw'])} / {hz(s['f90'])} Hz (±{AMPLITUDES[0] * 1e3:g} mA)",
+                             f"{hz(e['bw'])} / {hz(e['f90'])} Hz (linearisation); "
+                             f"{hz(s['bw'])} / {hz(s['f90'])} Hz (±{AMPLITUDES[0] * 1e3:g} mA)",
                              "not given", ""])
     return summary_rows
 

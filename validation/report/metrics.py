@@ -4,8 +4,6 @@ feedback-area sweep and the influence of each parameter. The step-response figur
 themselves are validation/metrics.py's.
 """
 
-from __future__ import annotations
-
 from typing import Any
 
 import numpy as np
@@ -118,7 +116,8 @@ def frequency_metrics(entry: dict[str, Any]) -> None:
     entry["f90"] = first_crossing(f_lin, ph, -90.0)
     entry["peak_db"] = float(db[f_lin < 60].max())
     entry["peak_f"] = float(f_lin[f_lin < 60][np.argmax(db[f_lin < 60])])
-    entry["modes"] = sorted((abs(e.imag) / 2 / np.pi, -e.real / abs(e)) for e in entry["lin"].eigenvalues() if e.imag > 0)
+    eigenvalues = entry["lin"].eigenvalues()
+    entry["modes"] = sorted((abs(e.imag) / 2 / np.pi, -e.real / abs(e)) for e in eigenvalues if e.imag > 0)
     hi = (f_lin > 60) & (f_lin < 200)
     entry["res2_db"], entry["res2_f"] = float(db[hi].max()), float(f_lin[hi][np.argmax(db[hi])])
     for s in entry["sweeps"].values():
