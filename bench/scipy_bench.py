@@ -144,14 +144,16 @@ def main() -> None:
     d_ref = float(np.max(np.abs(chk["pb"] - ref_step)))
     d_ref_end = abs(float(chk["pb"][-1] - ref_step[-1]))
 
-    print(f"## The independent scipy implementation (solve_ivp, atol = rtol × nominal, jac= its grouped FD Jacobian), at rtol {fmt_rtol(RTOL)} and at equal accuracy\n")
+    print(f"## The independent scipy implementation (solve_ivp, atol = rtol × nominal, jac= its grouped FD Jacobian), "
+          f"at rtol {fmt_rtol(RTOL)} and at equal accuracy\n")
     print(
         "Accuracy metric: the error of a run is the largest |p_brake − p_brake_ref| in Pa over the 1 ms output points "
         "(one call to 3 s: the final value only; the 0.1 ms problem: every 10th point), with the reference the same "
         f"implementation at rtol {fmt_rtol(RTOL_REF)} on the same problem: scipy Radau for scipy, the FMU for the FMU "
         f"(FMU error = the FMU's at rtol {fmt_rtol(RTOL)}). "
-        f"The scipy reference is converged: on the 1 ms step problem it differs from Radau at rtol {fmt_rtol(rtol_chk)} by "
-        f"{d_ref:.2g} Pa at most ({d_ref_end:.2g} Pa at t = 3 s). Each problem is run at rtol {fmt_rtol(RTOL)} and at the loosest rtol of the grid "
+        f"The scipy reference is converged: on the 1 ms step problem it differs from Radau at rtol "
+        f"{fmt_rtol(rtol_chk)} by {d_ref:.2g} Pa at most ({d_ref_end:.2g} Pa at t = 3 s). Each problem is run at "
+        f"rtol {fmt_rtol(RTOL)} and at the loosest rtol of the grid "
         f"{', '.join(fmt_rtol(r) for r in RTOL_GRID)} whose error is at most the FMU's (Radau scans from the loosest; "
         f"BDF, one run of 10-20 s, tries at most {BDF_POINTS} grid points from {fmt_rtol(RTOL)} and stops once "
         f"{BDF_BUDGET:.0f} s are spent on a problem). "
@@ -161,7 +163,8 @@ def main() -> None:
         + (" Quick mode: no BDF equal-accuracy scan, none for the 0.1 ms problem." if quick else "")
         + "\n"
     )
-    print("| problem | method | rtol | p_brake error [Pa] | wall [ms] | RHS | Jacobians | LU | FMU [ms] | FMU error [Pa] | scipy / FMU |")
+    print("| problem | method | rtol | p_brake error [Pa] | wall [ms] | RHS | Jacobians | LU | FMU [ms] "
+          "| FMU error [Pa] | scipy / FMU |")
     print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     sys.stdout.flush()
 
@@ -255,7 +258,8 @@ def main() -> None:
                 if chosen is not None and t_fmu:
                     summary.append(
                         f"- {name}: Radau at rtol {fmt_rtol(chosen['rtol'])} (error {chosen['err']:.3g} Pa ≤ the FMU's "
-                        f"{e_fmu:.3g} Pa) takes {chosen['wall'] * 1e3:.1f} ms, {fmt_ratio(chosen['wall'] / t_fmu)} × the FMU."
+                        f"{e_fmu:.3g} Pa) takes {chosen['wall'] * 1e3:.1f} ms, "
+                        f"{fmt_ratio(chosen['wall'] / t_fmu)} × the FMU."
                     )
                 else:
                     summary.append(f"- {name}: Radau {why or 'no FMU time'}.")

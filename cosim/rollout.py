@@ -33,11 +33,18 @@ def summary(r: dict[str, np.ndarray]) -> dict[str, float]:
                 E_brake=r["E_brake"][j], err=(lost - diss) / lost)
 
 
+def row(s: dict[str, float], wall: float) -> str:
+    """The cells of a rollout after valve, runway and step."""
+    return (f"{s['t_stop']:.3f} | {s['x_stop']:.2f} | {s['slip_max']:.3f} | {s['slip_rms']:.4f} | "
+            f"{s['E_brake']/1e6:.3f} | {s['err']:.1e} | {wall:.1f} |")
+
+
 def main() -> None:
     os.makedirs(OUT, exist_ok=True)
     wheel = master.build_wheel(tempfile.mkdtemp())
     lines = ["# Rollouts from 70 m/s (cosim/rollout.py)", "",
-             "| valve | runway | h [ms] | stop time [s] | stop distance [m] | max slip after 0.2 s | rms(slip - 0.12) after 1 s | brake energy [MJ] | energy balance error | wall [s] |",
+             "| valve | runway | h [ms] | stop time [s] | stop distance [m] | max slip after 0.2 s "
+             "| rms(slip - 0.12) after 1 s | brake energy [MJ] | energy balance error | wall [s] |",
              "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     runs = {}
     for surface in (1, 2):
@@ -47,14 +54,15 @@ def main() -> None:
             wall = time.time() - t0
             runs[surface, valve] = r
             s = summary(r)
-            lines.append(f"| {NAMES[valve]} | {SURF[surface]} | 1 | {s['t_stop']:.3f} | {s['x_stop']:.2f} | {s['slip_max']:.3f} | {s['slip_rms']:.4f} | {s['E_brake']/1e6:.3f} | {s['err']:.1e} | {wall:.1f} |")
+            lines.append(f"| {NAMES[valve]} | {SURF[surface]} | 1 | {row(s, wall)}")
             print(lines[-1], flush=True)
     for h in (5e-3, 2e-3, 5e-4, 2e-4, 1e-4):
         t0 = time.time()
-        r = master.run(h=h, t_end=15.0, v0=70.0, surface=2, valve=1, wheel_fmu=wheel, record_every=max(1, int(round(1e-3 / h))))
+        every = max(1, int(round(1e-3 / h)))
+        r = master.run(h=h, t_end=15.0, v0=70.0, surface=2, valve=1, wheel_fmu=wheel, record_every=every)
         wall = time.time() - t0
         s = summary(r)
-        lines.append(f"| TSBPSV | wet | {h*1e3:g} | {s['t_stop']:.3f} | {s['x_stop']:.2f} | {s['slip_max']:.3f} | {s['slip_rms']:.4f} | {s['E_brake']/1e6:.3f} | {s['err']:.1e} | {wall:.1f} |")
+        lines.append(f"| TSBPSV | wet | {h*1e3:g} | {row(s, wall)}")
         print(lines[-1], flush=True)
     with open(os.path.join(OUT, "rollout.md"), "w") as f:
         f.write("\n".join(lines) + "\n")

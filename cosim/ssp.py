@@ -128,7 +128,8 @@ def main() -> None:
         m = master.run(h=a.h, t_end=t_end, v0=v0, surface=surface, wheel_fmu=wheel)
     else:
         m = master.run(h=a.h, t_end=t_end, v0=v0, surface=surface, wheel_fmu=wheel, fixed_current=a.current)
-    print(f"SSP: v={r['wheel.v'][-1]:.4f} m/s x={r['wheel.x'][-1]:.3f} m; master: v={m['v'][-1]:.4f} m/s x={m['x'][-1]:.3f} m")
+    print(f"SSP: v={r['wheel.v'][-1]:.4f} m/s x={r['wheel.x'][-1]:.3f} m; "
+          f"master: v={m['v'][-1]:.4f} m/s x={m['x'][-1]:.3f} m")
     cur = "antiskid.current" if a.closed else "valve.current"
     for k in np.linspace(0, len(r) - 1, 7).astype(int):
         print(f"t={r['time'][k]:.3f} v={r['wheel.v'][k]:.3f} slip={r['wheel.slip'][k]:.4f} i={r[cur][k]*1e3:.1f} mA "

@@ -41,6 +41,8 @@ import calibration as C  # noqa: E402
 
 FMU = os.environ.get("BPSV_FMU", os.path.join(os.path.dirname(HERE), "target", "fmu", "BrakePressureServoValve.fmu"))
 CORRELATION_WARNING = 0.95
+SI_BASE = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")  # the exponents of an SSP BaseUnit
+SI_DEFAULTS = (("factor", 1.0), ("offset", 0.0))  # a BaseUnit's other attributes, written where they differ
 
 
 class Parser(argparse.ArgumentParser):
@@ -52,11 +54,13 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap = Parser(prog="calibrate", description="Fit FMU parameters to rig data and step-metric targets.")
     ap.add_argument("--data", action="append", default=[], metavar="RIG.csv", help="a rig file (repeatable)")
     ap.add_argument("--fit", action="append", required=True, metavar="NAME[,NAME...]", help="parameters to fit")
-    ap.add_argument("--start", action="append", default=[], metavar="NAME=VALUE,...", help="start values of fitted parameters")
+    ap.add_argument("--start", action="append", default=[], metavar="NAME=VALUE,...",
+                    help="start values of fitted parameters")
     ap.add_argument("--targets", metavar="TARGETS.toml", help="step-metric targets")
     ap.add_argument("--out", required=True, metavar="FIT.ssv", help="the fitted parameters (SSP parameter values)")
     ap.add_argument("--fmu", default=FMU, help=f"the FMU (default {FMU})")
-    ap.add_argument("--max-evaluations", type=int, default=60, help="largest number of residual evaluations (not counting the Jacobian's)")
+    ap.add_argument("--max-evaluations", type=int, default=60,
+                    help="largest number of residual evaluations (not counting the Jacobian's)")
     args = ap.parse_args(argv)
     if not args.data and not args.targets:
         raise C.InputError("nothing to fit to: give --data and/or --targets")
@@ -220,9 +224,10 @@ def write_ssv(path: str, model: C.Model, names: list[str], x: np.ndarray) -> Non
         lines.append("  <ssv:Units>")
         for u in units:
             b = model.units[u].baseUnit
-            exps = " ".join(f'{k}="{getattr(b, k)}"' for k in ("kg", "m", "s", "A", "K", "mol", "cd", "rad") if getattr(b, k))
-            extra = "".join(f' {k}="{getattr(b, k)!r}"' for k, d in (("factor", 1.0), ("offset", 0.0)) if getattr(b, k) != d)
-            lines.append(f"    <ssc:Unit name={quoteattr(u)}><ssc:BaseUnit {exps}{extra}/></ssc:Unit>".replace(" />", "/>"))
+            exps = " ".join(f'{k}="{getattr(b, k)}"' for k in SI_BASE if getattr(b, k))
+            extra = "".join(f' {k}="{getattr(b, k)!r}"' for k, d in SI_DEFAULTS if getattr(b, k) != d)
+            unit = f"    <ssc:Unit name={quoteattr(u)}><ssc:BaseUnit {exps}{extra}/></ssc:Unit>"
+            lines.append(unit.replace(" />", "/>"))
         lines.append("  </ssv:Units>")
     lines.append("</ssv:ParameterSet>")
     with open(path, "w") as f:
@@ -285,7 +290,8 @@ def plot_targets(ax: "Axes", problem: C.Problem, k: int, start: dict[str, Any], 
     for o in dict.fromkeys(t.output for t in targets):
         ax.plot(start["time"], start[o] * 1e-6, "--", lw=1, label=f"{o} start")
         ax.plot(fitted["time"], fitted[o] * 1e-6, lw=1.2, label=f"{o} fitted")
-    text = "; ".join(f"{t.metric} {a:.4g} (target {t.value:.4g})" for t, a in zip(targets, fitted["achieved"], strict=True))
+    reached = zip(targets, fitted["achieved"], strict=True)
+    text = "; ".join(f"{t.metric} {a:.4g} (target {t.value:.4g})" for t, a in reached)
     e = dict(problem.steps[k])
     ax.set_xlim(max(0.0, e["t_step"] - 0.05), min(e["t_end"], e["t_step"] + 0.5))
     ax.set(title=f"{targets[0].label().split(', ', 1)[1]}: {text}", xlabel="time [s]", ylabel="[MPa]")

@@ -99,7 +99,8 @@ class Model:
                 return int(value)
         lo, hi = self.bounds(name)
         if not lo <= value <= hi:
-            raise InputError(f"{where}: {name} = {value:g} is outside its bounds [{lo:g}, {hi:g}] {self.unit(name)}".rstrip())
+            bounds = f"[{lo:g}, {hi:g}] {self.unit(name)}".rstrip()
+            raise InputError(f"{where}: {name} = {value:g} is outside its bounds {bounds}")
         return int(value) if v.type in ("Integer", "Enumeration") else float(value)
 
 
@@ -156,7 +157,10 @@ def read_header(path: str, lines: list[str], model: Model) -> tuple[dict[str, fl
         raise InputError(f"{path}: line {k + 1}: no header row")
     columns = [c.strip().strip('"').strip() for c in lines[k].split(",")]
     if columns[0] != "time":
-        found = f"is column {columns.index('time') + 1}" if "time" in columns else f"missing (first column {columns[0]!r})"
+        if "time" in columns:
+            found = f"is column {columns.index('time') + 1}"
+        else:
+            found = f"missing (first column {columns[0]!r})"
         raise InputError(f"{path}: line {k + 1}: the first column must be `time`; it {found}")
     for j, c in enumerate(columns[1:], 2):
         if c not in model.inputs and c not in model.outputs:
@@ -210,7 +214,9 @@ def check_columns(path: str, data: np.ndarray, columns: list[str], lines_of_rows
     for j, name in enumerate(columns[1:], 1):
         y = data[:, j]
         if model.unit(name) == "Pa" and np.all(np.abs(y) < 1000):
-            raise InputError(f"{path}: column {name!r}: all values below 1000 Pa: looks like MPa; the data must be SI (Pa)")
+            raise InputError(
+                f"{path}: column {name!r}: all values below 1000 Pa: looks like MPa; the data must be SI (Pa)"
+            )
         if name in model.inputs:
             lo, hi = model.bounds(name)
             bad = np.flatnonzero((y < lo) | (y > hi))
@@ -350,7 +356,8 @@ class Simulator:
         except FMICallException as e:
             raise SimulationFailed(f"{e}: {self.messages[-1] if self.messages else 'no message'}") from None
         if r["time"][-1] < stop - 1e-9 * max(1.0, abs(stop)):
-            raise SimulationFailed(f"stopped at t = {r['time'][-1]:.6g} s: {self.messages[-1] if self.messages else 'no message'}")
+            last = self.messages[-1] if self.messages else "no message"
+            raise SimulationFailed(f"stopped at t = {r['time'][-1]:.6g} s: {last}")
         return r
 
     def rig(self, exp: Experiment, params: dict[str, float]) -> dict[str, np.ndarray]:

@@ -46,15 +46,16 @@ def main() -> None:
     fmu = sys.argv[1] if len(sys.argv) > 1 else os.path.join(REPO, "target", "fmu", "BrakePressureServoValve.fmu")
     results = {}
     print(f"FMU: {fmu}\n")
-    print("| experiment | valve | steady pb [MPa] | overshoot | rise 10-90 % [ms] | peak time [ms] | settling 2 % [ms] |")
+    print("| experiment | valve | steady pb [MPa] | overshoot | rise 10-90 % [ms] | peak time [ms] "
+          "| settling 2 % [ms] |")
     print("|---|---|---:|---:|---:|---:|---:|")
     for amplitude in (0.02, 0.04):
         for valve, name in VALVES.items():
             r = simulate(fmu, step(amplitude), valve, 3.0)
             results[(amplitude, valve)] = r
             f = step_figures(r["time"], r["p_brake"], 0.2)
-            print(f"| {amplitude * 1e3:.0f} mA step | {name} | {f['steady'] / 1e6:.3f} | {f['overshoot'] * 100:.1f} % | "
-                  f"{f['rise_time'] * 1e3:.1f} | {f['peak_time'] * 1e3:.1f} | {f['settling_time'] * 1e3:.0f} |")
+            print(f"| {amplitude * 1e3:.0f} mA step | {name} | {f['steady'] / 1e6:.3f} | {f['overshoot'] * 100:.1f} % "
+                  f"| {f['rise_time'] * 1e3:.1f} | {f['peak_time'] * 1e3:.1f} | {f['settling_time'] * 1e3:.0f} |")
     print()
     print("| 40 mA ramp | valve | peak pb [MPa] | turning points rising / falling (> 0.2 % of range) |")
     print("|---|---|---:|---|")
@@ -81,7 +82,8 @@ def plot(results: dict) -> None:
     out = os.path.join(HERE, "figures")
     os.makedirs(out, exist_ok=True)
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
-    for ax, key, title in ((axes[0], 0.02, "20 mA step"), (axes[1], 0.04, "40 mA step"), (axes[2], "ramp", "40 mA ramp")):
+    panels = ((0.02, "20 mA step"), (0.04, "40 mA step"), ("ramp", "40 mA ramp"))
+    for ax, (key, title) in zip(axes, panels, strict=True):
         for valve, name in VALVES.items():
             r = results[(key, valve)]
             ax.plot(r["time"], r["p_brake"] / 1e6, label=name)

@@ -115,9 +115,9 @@ class Rig:
         interval: float = DT,
         p_supply: float | None = None,
     ) -> np.ndarray:
-        """simulate_fmu over the input corners `points`, the FMU starting in the
-        equilibrium of its start inputs; `p_supply` held (None: its start value). Raises FmuRefused with the FMU's message when it
-        refuses a parameter or stops early."""
+        """simulate_fmu over the input corners `points`, the FMU starting in the equilibrium of
+        its start inputs; `p_supply` held (None: its start value). Raises FmuRefused with the
+        FMU's message when it refuses a parameter or stops early."""
         since = len(self.messages)
         start = {"valve": valve, **(params or {})}
         try:
@@ -138,7 +138,9 @@ class Rig:
             raise FmuRefused(f"stopped at t = {r['time'][-1]:.4f} s: {self._last_error(since)}")
         return r
 
-    def experiment(self, name: str, valve: int, params: Params | None = None, outputs: Sequence[str] = OUTPUTS) -> np.ndarray:
+    def experiment(
+        self, name: str, valve: int, params: Params | None = None, outputs: Sequence[str] = OUTPUTS
+    ) -> np.ndarray:
         points, stop = EXPERIMENTS[name]
         return self.simulate(points, stop, valve, params, outputs)
 
@@ -209,7 +211,12 @@ class Rig:
         return dict(zip(outputs, values, strict=True)), "initial"
 
     def linearise(
-        self, valve: int, current: float, p_supply: float | None = None, params: Params | None = None, output: str = "p_brake"
+        self,
+        valve: int,
+        current: float,
+        p_supply: float | None = None,
+        params: Params | None = None,
+        output: str = "p_brake",
     ) -> "Linear":
         """A, B, C, D of current -> output at the equilibrium, over the active states
         (fmi2GetDirectionalDerivative; inactive line states have all partials 0)."""
@@ -318,7 +325,9 @@ def reference_times(name: str) -> np.ndarray:
     return k[keep] * DT
 
 
-def write_csv(path: str, columns: Sequence[str], data: Mapping[str, Sequence[float]] | np.ndarray, digits: int = 9) -> None:
+def write_csv(
+    path: str, columns: Sequence[str], data: Mapping[str, Sequence[float]] | np.ndarray, digits: int = 9
+) -> None:
     """CSV with quoted headers (variable names) and unquoted numbers."""
     with open(path, "w") as f:
         f.write(",".join(f'"{c}"' for c in columns) + "\n")

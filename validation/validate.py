@@ -24,7 +24,7 @@ import demo  # noqa: E402
 from report import experiments, figures, markdown  # noqa: E402
 from report import metrics as measure  # noqa: E402
 from report.figures import FIGURES, PAPER_OVERSHOOT  # noqa: E402
-from report.markdown import hz  # noqa: E402
+from report.numbers import hz  # noqa: E402
 from rig import FMU, REFERENCE, REPO, STATIC_CURRENTS, TITLES, VALVES, Rig  # noqa: E402
 
 REPORT = os.path.join(HERE, "REPORT.md")

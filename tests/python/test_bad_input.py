@@ -84,7 +84,8 @@ def test_current_beyond_the_rated_range_warns_once(fmu):
     assert len(warnings) == 1, warnings
     status, category, message = warnings[0]
     assert category == "logStatusWarning"
-    assert message.startswith("fmi2SetReal: current = 0.08 A exceeds") and "torque_motor.i_max = 0.05 A" in message, message
+    assert message.startswith("fmi2SetReal: current = 0.08 A exceeds"), message
+    assert "torque_motor.i_max = 0.05 A" in message, message
     assert not log.of(ERROR) and not log.of(DISCARD)
     # Saturated: 80 mA moves the armature hardly more than 1.5 times the rated current
     # would, and 1 A keeps it within its travel stop.
@@ -150,7 +151,8 @@ def test_unknown_valve_type_is_refused_when_set(fmu):
 
 def test_huge_brake_force_gives_no_nan(fmu):
     # A coupled brake model gone wild: +-1 MN on the piston.
-    rows = [(0.0, 0.04, 0.0), (0.1, 0.04, 0.0), (0.1, 0.04, 1e6), (0.2, 0.04, 1e6), (0.2, 0.04, -1e6), (0.3, 0.04, -1e6)]
+    rows = [(0.0, 0.04, 0.0), (0.1, 0.04, 0.0), (0.1, 0.04, 1e6), (0.2, 0.04, 1e6), (0.2, 0.04, -1e6),
+            (0.3, 0.04, -1e6)]
     log = Log()
     r = run(fmu, signal(rows, ("current", "F_load")), 0.3, log)
     assert_finite(r)

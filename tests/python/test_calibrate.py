@@ -170,7 +170,8 @@ def overshoot(params: dict[str, float], current: float = 0.04) -> float:
 def test_targets_alone_reach_an_overshoot(tmp_path):
     goal = float(overshoot({"valve": 1}) + 0.01)
     toml = tmp_path / "targets.toml"
-    toml.write_text(f'[[target]]\nvalve = 1\ncurrent = 0.04\nmetric = "overshoot"\nvalue = {goal!r}\ntolerance = 0.002\n')
+    toml.write_text(f'[[target]]\nvalve = 1\ncurrent = 0.04\nmetric = "overshoot"\nvalue = {goal!r}\n'
+                    'tolerance = 0.002\n')
     result = run("--targets", toml, "--fit", "spool.W", "--out", tmp_path / "fit.ssv")
     assert result.returncode == 0, result.stderr
     values = fitted_values(tmp_path / "fit.ssv")
@@ -219,19 +220,22 @@ GOOD = "time,current,p_brake\n0,0,6e5\n0.001,0.04,6.5e5\n0.002,0.04,7e5\n"
 
 
 @pytest.mark.parametrize("name, text, args, expected", [
-    ("no_time", "t,current,p_brake\n0,0,6e5\n0.001,0,6e5\n", [], r"no_time.csv: line 1: the first column must be `time`"),
+    ("no_time", "t,current,p_brake\n0,0,6e5\n0.001,0,6e5\n", [],
+     r"no_time.csv: line 1: the first column must be `time`"),
     ("time_second", "current,time,p_brake\n0,0,6e5\n", [], r"time_second.csv: line 1: .*`time`; it is column 2"),
     ("time_back", GOOD + "0.0015,0.04,7e5\n", [], r"time_back.csv: line 5: time 0.0015 s is before"),
     ("unknown_column", "time,current,p_brak\n0,0,6e5\n", [], r"unknown_column.csv: line 1, column 3 'p_brak'"),
     ("nan", GOOD.replace("6.5e5", "nan"), [], r"nan.csv: line 3, column 'p_brake': nan is not a finite number"),
     ("empty", GOOD.replace("6.5e5", " "), [], r"empty.csv: line 3, column 'p_brake': empty cell"),
-    ("mpa", "time,current,p_brake\n0,0,0.6\n0.001,0.04,0.65\n", [], r"mpa.csv: column 'p_brake': .*looks like MPa; the data must be SI \(Pa\)"),
+    ("mpa", "time,current,p_brake\n0,0,0.6\n0.001,0.04,0.65\n", [],
+     r"mpa.csv: column 'p_brake': .*looks like MPa; the data must be SI \(Pa\)"),
     ("ma", GOOD.replace("0.04", "40"), [], r"ma.csv: line 3, column 'current': 40 is outside"),
     ("comment", "# spool.WW=1\n" + GOOD, [], r"comment.csv: line 1: unknown parameter 'spool.WW'"),
     ("fit_unknown", GOOD, ["--fit", "spool.WW"], r"--fit: unknown parameter 'spool.WW'"),
     ("fit_input", GOOD, ["--fit", "p_supply"], r"--fit: unknown parameter 'p_supply' \(it is an input\)"),
     ("fit_enum", GOOD, ["--fit", "valve"], r"--fit: valve is not a real parameter \(Enumeration\)"),
-    ("fit_integer", GOOD, ["--fit", "brake_line.segments"], r"--fit: brake_line.segments is not a real parameter \(Integer\)"),
+    ("fit_integer", GOOD, ["--fit", "brake_line.segments"],
+     r"--fit: brake_line.segments is not a real parameter \(Integer\)"),
     ("start_unknown", GOOD, ["--start", "spool.WW=1"], r"--start: unknown parameter 'spool.WW'"),
     ("start_bounds", GOOD, ["--start", "spool.W=1"], r"--start: spool.W = 1 is outside its bounds \[0.0001, 0.1\] m"),
     ("start_nan", GOOD, ["--start", "spool.W=abc"], r"--start: spool.W: not a number \('abc'\)"),
@@ -242,7 +246,9 @@ GOOD = "time,current,p_brake\n0,0,6e5\n0.001,0.04,6.5e5\n0.002,0.04,7e5\n"
 ])
 def test_bad_input_is_one_line_and_exit_code_2(tmp_path, name, text, args, expected):
     (tmp_path / "bad.toml").write_text('[[target]]\ncurrent = = 0.04\n')
-    (tmp_path / "metric.toml").write_text('[[target]]\ncurrent = 0.04\nmetric = "overshot"\nvalue = 0.05\ntolerance = 0.01\n')
+    (tmp_path / "metric.toml").write_text(
+        '[[target]]\ncurrent = 0.04\nmetric = "overshot"\nvalue = 0.05\ntolerance = 0.01\n'
+    )
     (tmp_path / "param.toml").write_text('[[target]]\ncurrent = 0.04\nmetric = "overshoot"\nvalue = 0.05\n'
                                          'tolerance = 0.01\nspool.WW = 1\n')
     rig = tmp_path / f"{name}.csv"

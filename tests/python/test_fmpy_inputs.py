@@ -32,7 +32,10 @@ def fmu():
 
 
 def run(
-    fmu: tuple[ModelDescription, str], interpolate: bool, experiment: str, outputs: Sequence[str] = ("p_brake", "current")
+    fmu: tuple[ModelDescription, str],
+    interpolate: bool,
+    experiment: str,
+    outputs: Sequence[str] = ("p_brake", "current"),
 ) -> tuple[np.ndarray, float, float]:
     """One simulate_fmu run (with the helper or fmpy's staircase) on a fresh instance whose
     doStep is timed; returns the result, the seconds spent in doStep and in the whole run."""
@@ -107,12 +110,15 @@ def test_ramp_interpolated_agrees_with_the_exact_solution_and_costs_less(fmu):
         runs = [run(fmu, interpolate, "ramp_40mA") for _ in range(2)]
         r = runs[0][0]
         assert len(r) == len(exact)
-        best[interpolate] = (np.max(np.abs(r["p_brake"] - exact)), min(s for _, s, _ in runs), min(w for _, _, w in runs))
+        error = np.max(np.abs(r["p_brake"] - exact))
+        best[interpolate] = (error, min(s for _, s, _ in runs), min(w for _, _, w in runs))
         if interpolate:
             points, _ = EXPERIMENTS["ramp_40mA"]
-            assert np.allclose(r["current"], np.interp(r["time"], *zip(*points, strict=True)), rtol=0, atol=1e-12)
+            corner_times, corner_currents = zip(*points, strict=True)
+            assert np.allclose(r["current"], np.interp(r["time"], corner_times, corner_currents), rtol=0, atol=1e-12)
     (err_i, time_i, wall_i), (err_h, time_h, wall_h) = best[True], best[False]
-    print(f"\n40 mA ramp, 1 ms: interpolated error {err_i:.3g} Pa, {1e3 * time_i:.1f} ms in doStep, {1e3 * wall_i:.0f} ms in all; "
+    print(f"\n40 mA ramp, 1 ms: interpolated error {err_i:.3g} Pa, {1e3 * time_i:.1f} ms in doStep, "
+          f"{1e3 * wall_i:.0f} ms in all; "
           f"held {err_h:.3g} Pa, {1e3 * time_h:.1f} ms in doStep, {1e3 * wall_h:.0f} ms in all (range {span:.4g} Pa)")
     assert err_i < 1e-5 * span
     assert err_h > 20 * err_i

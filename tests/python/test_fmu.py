@@ -163,7 +163,8 @@ def analytic_brake_pressure(md: ModelDescription, valve: int, current: float) ->
     ph = p["relief_valve.p_set"]
     if valve == 1:
         return ph + (p["spool.A1"] * p_pilot - p["spool.K"] * p["spool.x_v0"]) / p["spool.A2"]
-    return ph + (p["spool.A1"] * p_pilot + p["prototype.A_h"] * ph - p["prototype.Kfg"] * p["prototype.r_f"] * theta) / p["prototype.Ac"]
+    feedback = p["prototype.Kfg"] * p["prototype.r_f"] * theta
+    return ph + (p["spool.A1"] * p_pilot + p["prototype.A_h"] * ph - feedback) / p["prototype.Ac"]
 
 
 @pytest.mark.parametrize("valve", [1, 2])
@@ -286,7 +287,9 @@ def test_integrator_failure_stops_the_simulation_cleanly(fmu, md):
     assert len(discards) == 1, messages
     _, category, message = discards[0]
     assert category == "logStatusDiscard"
-    found = re.match(r"fmi2DoStep: the step from 0 s to (\S+) s failed at (\S+) s: too many steps.*solver.max_steps = 3", message)
+    found = re.match(
+        r"fmi2DoStep: the step from 0 s to (\S+) s failed at (\S+) s: too many steps.*solver.max_steps = 3", message
+    )
     assert found, message
     end, reached = float(found.group(1)), float(found.group(2))
     assert 0 < reached < end <= 1

@@ -37,7 +37,9 @@ def slave(
     md: ModelDescription, unzipped: str, current: float, segments: int = 4
 ) -> tuple[FMU2Slave, dict[str, int]]:
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    s = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier, instanceName="lin")
+    s = FMU2Slave(
+        guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier, instanceName="lin"
+    )
     s.instantiate()
     s.setupExperiment(startTime=0.0)
     s.enterInitializationMode()
@@ -82,7 +84,8 @@ def test_directional_derivative_of_an_output_with_respect_to_a_state(md, unzippe
         dq = s.getDirectionalDerivative([vr["Q_brake"], vr["p_port_B"]], [vr["brake_line.p[0]"]], [1.0])
         assert dq[0] < 0.0 and dq[1] == 1.0
         # A state derivative with respect to a state, and an inactive state's derivative.
-        assert s.getDirectionalDerivative([vr["der(spool.x)"]], [vr["spool.v"]], [1.0]) == pytest.approx([1.0], rel=1e-8)
+        d_velocity = s.getDirectionalDerivative([vr["der(spool.x)"]], [vr["spool.v"]], [1.0])
+        assert d_velocity == pytest.approx([1.0], rel=1e-8)
         assert s.getDirectionalDerivative([vr["der(brake_line.p[9])"]], [vr["brake_line.p[9]"]], [1.0]) == [0.0]
         # The states read through fmi2GetReal: the actuator chamber carries p_brake.
         p_brake, p4, p9 = s.getReal([vr["p_brake"], vr["brake_line.p[4]"], vr["brake_line.p[9]"]])
@@ -121,7 +124,8 @@ def test_linearisation_through_fmpy_gives_the_static_gain(md, unzipped):
 
 def test_simulate_fmu_records_states(md):
     step = np.array([(0.0, 0.0), (0.05, 0.0), (0.05, 0.04), (0.2, 0.04)], dtype=[("time", float), ("current", float)])
-    r = simulate_fmu(FMU, input=step, output=["p_brake", "brake_line.p[4]", "der(spool.x)", "spool.v"], stop_time=0.2, output_interval=1e-3)
+    outputs = ["p_brake", "brake_line.p[4]", "der(spool.x)", "spool.v"]
+    r = simulate_fmu(FMU, input=step, output=outputs, stop_time=0.2, output_interval=1e-3)
     assert np.array_equal(r["p_brake"], r["brake_line.p[4]"])
     assert np.allclose(r["der(spool.x)"], r["spool.v"], rtol=0, atol=1e-15)
     assert r["p_brake"][-1] > 8e6

@@ -58,7 +58,8 @@ def test_static_characteristic_reproduces_its_reference(rig):
     reference = read_csv(os.path.join(REFERENCE, "static_characteristic.csv"))
     assert set(STATIC_OUTPUTS) <= set(reference)
     computed = {o: np.empty_like(reference["current"]) for o in STATIC_OUTPUTS}
-    for k, (valve, ps, current) in enumerate(zip(reference["valve"], reference["p_supply"], reference["current"], strict=True)):
+    points = zip(reference["valve"], reference["p_supply"], reference["current"], strict=True)
+    for k, (valve, ps, current) in enumerate(points):
         values, _ = rig.equilibrium(int(valve), current, ps, outputs=STATIC_OUTPUTS)
         for o in STATIC_OUTPUTS:
             computed[o][k] = values[o]

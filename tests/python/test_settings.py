@@ -23,7 +23,9 @@ def fmu():
 
 
 def p_brake(fmu: str, **kwargs: Any) -> np.ndarray:
-    r = simulate_fmu(fmu, fmi_type="CoSimulation", input=STEP, output=["p_brake"], stop_time=0.4, output_interval=1e-3, **kwargs)
+    r = simulate_fmu(
+        fmu, fmi_type="CoSimulation", input=STEP, output=["p_brake"], stop_time=0.4, output_interval=1e-3, **kwargs
+    )
     return r["p_brake"]
 
 
@@ -36,13 +38,16 @@ def test_relative_tolerance_is_the_integrators(fmu):
     assert error[1e-3] > 1e3 * error[1e-9], error
     assert np.array_equal(p_brake(fmu), p_brake(fmu, relative_tolerance=1e-6)), "the default is the experiment's 1e-6"
     explicit = p_brake(fmu, start_values={"solver.rtol": 1e-8})
-    assert np.array_equal(p_brake(fmu, relative_tolerance=1e-3, start_values={"solver.rtol": 1e-8}), explicit), "solver.rtol wins"
+    overridden = p_brake(fmu, relative_tolerance=1e-3, start_values={"solver.rtol": 1e-8})
+    assert np.array_equal(overridden, explicit), "solver.rtol wins"
 
 
 def test_tunable_parameters_and_log_categories_are_declared(fmu):
     md = read_model_description(fmu)
     tunable = sorted(v.name for v in md.modelVariables if v.variability == "tunable")
-    assert tunable == ["actuator.B_seal", "actuator.Bg", "actuator.Kg", "relief_valve.p_set", "solver.max_steps", "solver.rtol"]
+    assert tunable == [
+        "actuator.B_seal", "actuator.Bg", "actuator.Kg", "relief_valve.p_set", "solver.max_steps", "solver.rtol"
+    ]
     for v in md.modelVariables:
         if v.variability == "tunable":
             assert v.causality == "parameter" and v.start is not None and v.initial in (None, "exact"), v.name
@@ -63,5 +68,8 @@ def test_debug_logging_messages_are_plain_sentences(fmu):
     assert categories <= {"logEvents", "logCalls"}, categories
     events = [m for _, c, m in messages if c == "logEvents"]
     assert len(events) <= 6, events
-    assert events[0] == "fmi2SetupExperiment: start time 0 s, stop time 0.4 s, relative tolerance 1e-6 (used by the integrator as solver.rtol)", events
+    assert events[0] == (
+        "fmi2SetupExperiment: start time 0 s, stop time 0.4 s, relative tolerance 1e-6 "
+        "(used by the integrator as solver.rtol)"
+    ), events
     assert not [m for _, _, m in messages if "Some(" in m or "None" in m]

@@ -160,7 +160,8 @@ def main() -> None:
     print(f"scipy Radau rtol {args.rtol:g}, atol {args.rtol:g} x nominal, input "
           f"{'held over 1 ms steps' if args.hold else 'exact'}; FMU {args.fmu} {sv}\n")
     print("| experiment | valve | range p_brake [MPa] | worst |dp_brake| [% of range] | at t [s] | "
-          "worst p_return [% of max] | worst x_spool [% of max] | worst p_pilot [% of max] | scipy [s] | nfev | FMU [s] |")
+          "worst p_return [% of max] | worst x_spool [% of max] | worst p_pilot [% of max] | scipy [s] | nfev "
+          "| FMU [s] |")
     print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for exp in EXPERIMENTS:
         for valve, vname in VALVES.items():

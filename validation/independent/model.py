@@ -334,7 +334,8 @@ class Model:
 
         # actuator (Eq 8-9)
         ymax = p["actuator.y_max"]
-        Fy = upper_stop(y, vy, ymax, self.k_pi, self.c_pi, W_STOP) + lower_stop(y, vy, 0.0, self.k_pi, self.c_pi, W_STOP)
+        Fy = (upper_stop(y, vy, ymax, self.k_pi, self.c_pi, W_STOP)
+              + lower_stop(y, vy, 0.0, self.k_pi, self.c_pi, W_STOP))
         dx[5] = vy
         dx[6] = (
             p["actuator.Ag"] * pbrake
@@ -350,7 +351,8 @@ class Model:
         Qc = self.Rc * (pin - pcj)
         Aj = p["relief_valve.Aj"]
         xjmax = p["relief_valve.x_max"]
-        Fj = upper_stop(xj, vj, xjmax, self.k_rv, self.c_rv, W_STOP) + lower_stop(xj, vj, 0.0, self.k_rv, self.c_rv, W_STOP)
+        Fj = (upper_stop(xj, vj, xjmax, self.k_rv, self.c_rv, W_STOP)
+              + lower_stop(xj, vj, 0.0, self.k_rv, self.c_rv, W_STOP))
         dx[7] = vj
         dx[8] = (
             pcj * Aj

@@ -4,46 +4,17 @@ paths (report/figures.py), and the report around them with its summary.
 """
 
 import os
-from typing import Any
+
+import numpy as np
 
 from report.experiments import AMPLITUDES, BIAS, F_SWEEP, STEP_SIZES
 from report.figures import PAPER_OVERSHOOT
 from report.metrics import ranked, smallest_regulating_a2, worst_column
+from report.numbers import hz, mpa, pct, pp, table
 from rig import OUTPUTS, REFERENCE, STATIC_CURRENTS, STATIC_OUTPUTS, STATIC_SUPPLIES, TITLES, VALVES, reference_times
 
 TARGET_PP = 2.0  # percentage points
 REGRESSION_TOL = 1e-4  # of each column's scale, tests/python/test_reference.py
-
-
-# --- formatting ---------------------------------------------------------------------------------
-
-
-
-def table(header: list[str], rows: list[list[Any]], align: list[str] | None = None) -> str:
-    align = align or ["l"] + ["r"] * (len(header) - 1)
-    sep = ["---:" if a == "r" else "---" for a in align]
-    lines = ["| " + " | ".join(header) + " |", "|" + "|".join(sep) + "|"]
-    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
-    return "\n".join(lines)
-
-
-def pct(x: float | None, digits: int = 1) -> str:
-    return "–" if x is None else f"{100 * x:.{digits}f} %"
-
-
-def pp(x: float) -> str:
-    """A difference of two fractions in percentage points, signed, no "-0.0"."""
-    v = round(100 * x, 1)
-    return f"{v + 0.0:+.1f} pp" if v != 0 else "0.0 pp"
-
-
-def mpa(x: float | None, digits: int = 3) -> str:
-    return "–" if x is None else f"{x / 1e6:.{digits}f}"
-
-
-def hz(x: float | None, digits: int = 1) -> str:
-    return "–" if x is None else f"{x:.{digits}f}"
-
 
 
 # --- static characteristic ------------------------------------------------------------------
@@ -78,6 +49,7 @@ def static_rows(figures: dict) -> list[list[str]]:
 def static_section(figures: dict, fallback: list, n_cases: int, fig_path: str, p_supply: float) -> str:
     fb = fallback_note(fallback, len(STATIC_CURRENTS) * n_cases)
     rows = static_rows(figures)
+    slope_ratio = figures[(2, p_supply)]["slope"] / figures[(1, p_supply)]["slope"]
     return f"""## Static characteristic
 
 Equilibria `p_brake(i)` from −40 to +40 mA (the FMU's initial state, which it computes for its
@@ -101,8 +73,7 @@ the actuator leakage draws the brake volume down.
 - Prototype: no threshold; at 0 mA it already holds {mpa(figures[(2, p_supply)]['p0'])} MPa, above the back pressure
   {mpa(figures[(2, p_supply)]['floor'])} MPa: the return pressure pushes its spool open over `A_h` (the positive
   feedback of the return oil the paper blames for its steady error), and the slope is
-  {figures[(2, p_supply)]['slope'] / figures[(1, p_supply)]['slope']:.2f} of the TSBPSV's (larger feedback shoulder \
-`Ac`, feedback spring).
+  {slope_ratio:.2f} of the TSBPSV's (larger feedback shoulder `Ac`, feedback spring).
 - Negative currents hold the brake at the back pressure (the spool opens B to H).
 - Supply dependence: the slope is proportional to the supply pressure (slope / supply is the same
   at 10, 15 and 21 MPa), because the model scales the jet-pipe coefficients with `√p_s`
@@ -214,6 +185,8 @@ def step_size_section(sizes: dict, steps: dict, static: dict, x_max: float, p_su
         for i in STEP_SIZES]
     tsb = [sizes[(i, 1)]["overshoot"] for i in STEP_SIZES]
     proto_above = all(sizes[(i, 2)]["overshoot"] > sizes[(i, 1)]["overshoot"] for i in STEP_SIZES)
+    above = "more at every size" if proto_above else "**not** more at every size"
+    proto20 = steps[("step_20mA", 2)]
     return f"""### Overshoot over the step size
 
 Steps 0 → i at 0.2 s, run to 1.5 s, 15 MPa (the targets: TSBPSV at most 7 % below 40 mA and
@@ -223,8 +196,7 @@ Steps 0 → i at 0.2 s, run to 1.5 s, 15 MPa (the targets: TSBPSV at most 7 % be
         "prototype σp", "prototype steady pb [MPa]", "prototype largest xv [µm]"], size_rows)}
 
 The TSBPSV's overshoot stays between {min(tsb) * 100:.1f} % and {max(tsb) * 100:.1f} % over the step sizes; the
-prototype overshoots {"more at every size" if proto_above else "**not** more at every size"}. The spool's largest \
-opening grows with the step
+prototype overshoots {above}. The spool's largest opening grows with the step
 (travel {x_max * 1e6:.0f} µm): the loop stays proportional, and the steady flow force of the metering jet,
 which grows with the pressure drop across the open edge, damps the small steps as much as the
 large one (MODEL.md, *What sets the step response*, with the evidence and the candidates
@@ -234,12 +206,10 @@ Where the model departs from the paper:
 
 - **The paper's simulation shows "no obvious overshoot"** (Section 4, Figure 8; Section 5.2:
   its 20 mA measurement agrees with it in overshoot), its measurement 5 % (TSBPSV, 40 mA) and
-  20 % (prototype). The model overshoots {t20['overshoot'] * 100:.1f} % at 20 mA and {t40['overshoot'] * 100:.1f} % \
-at 40 mA: a small
+  20 % (prototype). The model overshoots {pct(t20['overshoot'])} at 20 mA and {pct(t40['overshoot'])} at 40 mA: a small
   overshoot of the same size at every step, which the paper's figures, read as curves, would
   show as "no obvious overshoot"; nothing in the one parameter set is tuned to the 20 mA step.
-- The prototype's 20 mA step overshoots {steps[('step_20mA', 2)]['overshoot'] * 100:.0f} % \
-({steps[('step_20mA', 2)]['oscillations']} turning points after
+- The prototype's 20 mA step overshoots {pct(proto20['overshoot'], 0)} ({proto20['oscillations']} turning points after
   the peak): its softer position feedback leaves it underdamped at every step size.
 - The steady-state errors against the model's own static characteristic are at the level of
   rounding: every step has settled by 3 s. The paper attributes the prototype's steady error to
@@ -326,9 +296,13 @@ def frequency_details(out: dict) -> list[str]:
     return details
 
 
-def frequency_section(out: dict, static: dict, path: str, underlap: float, p_supply: float) -> str:
-    rows = frequency_rows(out)
-    details = frequency_details(out)
+def largest(out: dict, amp: float, key: str) -> float:
+    """The largest of a sweep's figure `key` over both valves."""
+    return max(np.max(out[v]["sweeps"][amp][key]) for v in VALVES)
+
+
+def frequency_findings(out: dict, underlap: float) -> str:
+    """The bullets on the resonances and on the agreement of the sweeps with the linearisation."""
     e1, e2 = out[1], out[2]
     big = [out[v]["sweeps"][AMPLITUDES[0]] for v in VALVES]
     near = [(F_SWEEP > 0.6 * out[v]["peak_f"]) & (F_SWEEP < 1.6 * out[v]["peak_f"]) for v in VALVES]
@@ -342,6 +316,38 @@ def frequency_section(out: dict, static: dict, path: str, underlap: float, p_sup
     bw_text = ("The large signal's −3 dB bandwidth and −90° frequency are lower than the "
                "linearisation's (table)." if lower else "")
     modes1 = ", ".join(f"{f:.0f} Hz (ζ {z:.2f})" for f, z in e1["modes"][:4])
+    large, small = AMPLITUDES
+    large_ma, small_ma = large * 1e3, small * 1e3
+    x_large, x_small = largest(out, large, "x_amp") * 1e6, largest(out, small, "x_amp") * 1e6
+    peak1, peak2 = (f"{e['peak_db']:+.1f} dB at {e['peak_f']:.0f} Hz" for e in (e1, e2))
+    second1, second2 = (f"{e['res2_db']:+.1f} dB at {e['res2_f']:.0f} Hz" for e in (e1, e2))
+    large_db, large_deg = f"{largest(out, large, 'ddb'):.1f}", f"{largest(out, large, 'dph'):.0f}"
+    return f"""- Both valves have a resonant pressure loop (spool and brake volume): TSBPSV
+  {peak1}, prototype {peak2}, the frequency-domain
+  side of their step overshoots (5 % and 20 %). The −3 dB bandwidth is the first crossing
+  above the resonance. A second resonance, the piston on its oil column (MODEL.md, actuator),
+  lifts the gain back to {second1} (TSBPSV) and {second2}
+  (prototype). Lowest modes of the TSBPSV's linearisation (frequency, damping ratio): {modes1}.
+- **Agreement at ±{small_ma:g} mA**: the sweep and the linearisation agree within
+  {largest(out, small, 'ddb'):.2g} dB and {largest(out, small, 'dph'):.2g}° at every frequency, for both valves: the
+  FMU's directional derivatives are its small-signal dynamics.
+- **At ±{large_ma:g} mA the response is amplitude dependent**: up to
+  {large_db} dB and {large_deg}° from the linearisation around the resonance. The spool then moves
+  by up to {x_large:.0f} µm (at ±{small_ma:g} mA by at most {x_small:.1f} µm), far beyond the
+  {underlap * 1e6:.0f} µm underlap (`spool.underlap`): it leaves the region in which both metering edges are
+  open, whose flow gain (both edges together) the linearisation sees, and the
+  pressure-dependent single-edge flows `Q ∝ √Δp` across P→B and B→H make the response
+  asymmetric. The fundamental's fit leaves harmonics of {resid_res:.0f} … {resid_res_max:.0f} % of it around the
+  resonance and up to {resid_max:.0f} % above it, where the fundamental itself is attenuated. {bw_text}
+  For this valve ±{large_ma:g} mA is not a small signal near its resonance. The paper gives no
+  frequency response to compare with.
+"""
+
+
+def frequency_section(out: dict, static: dict, path: str, underlap: float, p_supply: float) -> str:
+    rows = frequency_rows(out)
+    details = frequency_details(out)
+    e1, e2 = out[1], out[2]
     gain_vs_slope = [out[v]["g0"] / static["figures"][(v, p_supply)]["slope"] for v in VALVES]
     return f"""## Frequency response
 
@@ -365,33 +371,7 @@ static gain of the linearisation ({e1['g0'] / 1e9:.3f} MPa/mA TSBPSV, {e2['g0'] 
 {table(["valve", "from", "−3 dB bandwidth [Hz]", "−90° frequency [Hz]", "peak",
         "largest difference to the linearisation", "largest harmonic residual"], rows)}
 
-- Both valves have a resonant pressure loop (spool and brake volume): TSBPSV
-  {e1['peak_db']:+.1f} dB at {e1['peak_f']:.0f} Hz, prototype {e2['peak_db']:+.1f} dB at {e2['peak_f']:.0f} Hz, the \
-frequency-domain
-  side of their step overshoots (5 % and 20 %). The −3 dB bandwidth is the first crossing
-  above the resonance. A second resonance, the piston on its oil column (MODEL.md, actuator),
-  lifts the gain back to {e1['res2_db']:+.1f} dB at {e1['res2_f']:.0f} Hz (TSBPSV) and {e2['res2_db']:+.1f} dB at \
-{e2['res2_f']:.0f} Hz
-  (prototype). Lowest modes of the TSBPSV's linearisation (frequency, damping ratio): {modes1}.
-- **Agreement at ±{AMPLITUDES[1] * 1e3:g} mA**: the sweep and the linearisation agree within
-  {max(out[v]['sweeps'][AMPLITUDES[1]]['ddb'] for v in VALVES):.2g} dB and \
-{max(out[v]['sweeps'][AMPLITUDES[1]]['dph'] for v in VALVES):.2g}° at every frequency, for both valves: the
-  FMU's directional derivatives are its small-signal dynamics.
-- **At ±{AMPLITUDES[0] * 1e3:g} mA the response is amplitude dependent**: up to
-  {max(out[v]['sweeps'][AMPLITUDES[0]]['ddb'] for v in VALVES):.1f} dB and \
-{max(out[v]['sweeps'][AMPLITUDES[0]]['dph'] for v in VALVES):.0f}° from the linearisation around the resonance. The \
-spool then moves
-  by up to {max(out[v]['sweeps'][AMPLITUDES[0]]['x_amp'].max() for v in VALVES) * 1e6:.0f} µm (at \
-±{AMPLITUDES[1] * 1e3:g} mA by at most \
-{max(out[v]['sweeps'][AMPLITUDES[1]]['x_amp'].max() for v in VALVES) * 1e6:.1f} µm), far beyond the
-  {underlap * 1e6:.0f} µm underlap (`spool.underlap`): it leaves the region in which both metering edges are
-  open, whose flow gain (both edges together) the linearisation sees, and the
-  pressure-dependent single-edge flows `Q ∝ √Δp` across P→B and B→H make the response
-  asymmetric. The fundamental's fit leaves harmonics of {resid_res:.0f} … {resid_res_max:.0f} % of it around the
-  resonance and up to {resid_max:.0f} % above it, where the fundamental itself is attenuated. {bw_text}
-  For this valve ±{AMPLITUDES[0] * 1e3:g} mA is not a small signal near its resonance. The paper gives no
-  frequency response to compare with.
-
+{frequency_findings(out, underlap)}
 {chr(10).join(details)}
 """
 
@@ -451,6 +431,11 @@ def a2_section(res: list[dict], path: str, spool: dict[str, float], p_supply: fl
     nom = next(r for r in res if r["factor"] == 1.0)
     a2_min = smallest_regulating_a2(nom, spool, p_supply)
     big = res[-1]
+    at40, at20 = mpa(res[0]["eq40"]["p_brake"]), mpa(res[0]["eq20"]["p_brake"])
+    smallest = pct(next(r for r in res if r["regulates40"])["step_40mA_fig"]["overshoot"])
+    nominal, double = (pct(r["step_40mA_fig"]["overshoot"]) for r in (nom, big))
+    bias_ma = f"{BIAS * 1e3:.0f}"
+    first = f"{hz(first_bw['bw'])} Hz ({first_bw['factor']:g} × A2"
     return f"""## Feedback area A2 (TSBPSV)
 
 `spool.A2`, the area of the feedback channels at both spool ends (Eq 5), from 0 to 2 × its value
@@ -468,17 +453,14 @@ spool off its stops.
 
 - **A2 = 0 removes the pressure feedback**: nothing closes the spool once the pilot pressure
   has overcome the spring preload, it goes to its stop and the brake pressure rises to the
-  supply ({mpa(res[0]['eq40']['p_brake'])} MPa at 40 mA, {mpa(res[0]['eq20']['p_brake'])} MPa at 20 mA): the valve \
-switches rather than
+  supply ({at40} MPa at 40 mA, {at20} MPa at 20 mA): the valve switches rather than
   regulates. {handled}
 - Eq 18 asks for more than the supply at 40 mA below A2 ≈ {a2_min / a2:.2f} × nominal ({a2_min:.3g} m²);
   there the valve saturates at the supply as well.
 - Where it regulates, the pressure follows Eq 18 (∝ 1/A2) within the spool's offset from null,
   and a larger area makes the pressure loop stiffer and less damped: the 40 mA overshoot grows from
-  {pct(next(r for r in res if r['regulates40'])['step_40mA_fig']['overshoot'])} at the smallest regulating area to \
-{pct(nom['step_40mA_fig']['overshoot'])} at nominal and {pct(big['step_40mA_fig']['overshoot'])} at 2 × A2, and the
-  bandwidth at {BIAS * 1e3:.0f} mA from {hz(first_bw['bw'])} Hz ({first_bw['factor']:g} × A2, the smallest area that \
-regulates at {BIAS * 1e3:.0f} mA) to
+  {smallest} at the smallest regulating area to {nominal} at nominal and {double} at 2 × A2, and the
+  bandwidth at {bias_ma} mA from {first}, the smallest area that regulates at {bias_ma} mA) to
   {hz(nom.get('bw'))} Hz at nominal and {hz(big.get('bw'))} Hz at 2 × A2. The steady pressure at a given
   current falls as 1/A2, so the area trades pressure gain for speed and damping.
 """
@@ -595,13 +577,13 @@ def reference_section(accuracy: dict, probe_results: list[tuple[str, dict[str, f
     n = len(STATIC_CURRENTS) * len(STATIC_SUPPLIES) * len(VALVES)
     rows.append(["`reference/static_characteristic.csv`", f"{n}", f"{os.path.getsize(path) / 1e3:.0f} kB", "–", "–"])
     worst_all = max(max(w.values()) for w in accuracy.values())
+    static_columns = ", ".join(f"`{c}`" for c in STATIC_OUTPUTS)
     return f"""## Reference data and regression test
 
 `validation/reference/` holds each experiment as the FMU computes it: the steps and the ramp for
 each valve (columns `time` and {", ".join(f"`{c}`" for c in OUTPUTS)}; 1 ms samples over the steps'
 transient 0.19 … 0.5 s, 10 ms elsewhere and over the ramp) and the static characteristic
-(`valve`, `p_supply`, `current`, {", ".join(f"`{c}`" for c in STATIC_OUTPUTS)} for every current and supply above). \
-Headers are
+(`valve`, `p_supply`, `current`, {static_columns} for every current and supply above). Headers are
 the model description's variable names, SI units.
 
 `tests/python/test_reference.py` reruns every experiment (one simulation each) and requires
