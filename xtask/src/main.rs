@@ -3,7 +3,7 @@
 //! - `cargo xtask fmu`: builds the release shared library and packages
 //!   `target/fmu/BrakePressureServoValve.fmu` (deterministic: same sources, same bytes).
 //! - `cargo xtask test`: checks the formatting (`cargo fmt --check`), sets up the Python
-//!   environment if needed, builds the FMU (and the prototype-default FMU of `compat`), runs
+//!   environment if needed, lints the Python (`ruff check`, ruff.toml), builds the FMU (and the prototype-default FMU of `compat`), runs
 //!   the Rust tests and the Python (fmpy) tests; fails if any fails.
 //! - `cargo xtask validate`: builds the FMU and runs the validation through it with fmpy
 //!   (`validation/validate.py`): regenerates `validation/REPORT.md`, `validation/figures/` and
@@ -42,6 +42,7 @@ const PYTHON_PACKAGES: &[(&str, &str)] = &[
     ("scipy", "scipy"),
     ("matplotlib", "matplotlib"),
     ("pythonfmu", "pythonfmu"),
+    ("ruff", "ruff"),
 ];
 /// Shared libraries the FMU binary may need: those of every Linux system.
 const ALLOWED_NEEDED: &[&str] =
@@ -577,9 +578,20 @@ fn check_format() -> Result<()> {
     }
 }
 
+/// `ruff check` over the repository's Python (ruff.toml): an error when it finds anything.
+fn check_python(venv: &Venv) -> Result<()> {
+    let status = Command::new(&venv.python).args(["-m", "ruff", "check", "--quiet", "."]).current_dir(repo()).status();
+    match status {
+        Ok(s) if s.success() => Ok(()),
+        Ok(_) => Err("ruff check found problems in the Python (listed above; ruff.toml)".into()),
+        Err(e) => Err(format!("cannot run ruff: {e}")),
+    }
+}
+
 fn test() -> Result<()> {
     check_format()?;
     let venv = venv()?;
+    check_python(&venv)?;
     let mut env = venv.bindgen_env()?;
     let fmu = build_fmu_with(&env)?;
     println!("xtask: FMU {}", fmu.display());
