@@ -102,48 +102,155 @@ def fmt_ratio(r: float) -> str:
     return f"{r:.0f}" if r >= 10 else f"{r:.1f}"
 
 
-def main() -> None:
-    fmu = read_fmu(sys.argv[1])
-    quick = "--quick" in sys.argv
-    reps = 1 if quick else 3  # Radau: best of reps; BDF (10-20 s a run) always once
-    m = Model(1)
-    x0 = m.equilibrium(0.0, P_SUPPLY)
-    step = [(0.0, 3.0, 0.04, 0.04)]
-    ramp = [(0.0, 1.5, 0.0, 0.04), (1.5, 3.0, 0.04, 0.04), (3.0, 4.5, 0.04, 0.0)]
-    problems = [
-        ("40 mA step, one call to 3 s", "step_1", step, None),
-        ("40 mA step, output every 1 ms", "step_3000", step, 1e-3),
-        ("40 mA step, output every 0.1 ms", "step_30000", step, 1e-4),
-        ("40 mA ramp, output every 1 ms", "ramp_slope", ramp, 1e-3),
-    ]
+class Runs:
+    """The model, its initial state and the references (Radau at RTOL_REF with output every
+    1 ms, each computed once; solve_ivp's steps do not depend on t_eval, so this run's final
+    value is also the reference of the one call to 3 s, and its 1 ms points those of the
+    0.1 ms problem)."""
 
-    # References, each computed once: Radau at RTOL_REF with output every 1 ms. solve_ivp's
-    # steps do not depend on t_eval, so this run's final value is also the reference of the
-    # one call to 3 s, and its 1 ms points those of the 0.1 ms problem.
-    refs = {}
+    def __init__(self, quick: bool) -> None:
+        self.quick = quick
+        self.reps = 1 if quick else 3  # Radau: best of reps; BDF (10-20 s a run) always once
+        self.m = Model(1)
+        self.x0 = self.m.equilibrium(0.0, P_SUPPLY)
+        self.refs: dict[str, np.ndarray] = {}
 
-    def reference(pieces: Pieces) -> np.ndarray:
+    def reference(self, pieces: Pieces) -> np.ndarray:
         key = repr(pieces)
-        if key not in refs:
-            refs[key] = run(m, x0, pieces, METRIC_DT, "Radau", RTOL_REF)["pb"]
-        return refs[key]
+        if key not in self.refs:
+            self.refs[key] = run(self.m, self.x0, pieces, METRIC_DT, "Radau", RTOL_REF)["pb"]
+        return self.refs[key]
 
-    def error(r: dict[str, Any], pieces: Pieces, dt: float | None) -> float:
-        ref = reference(pieces)
+    def error(self, r: dict[str, Any], pieces: Pieces, dt: float | None) -> float:
+        ref = self.reference(pieces)
         if dt is None:
             ref = ref[-1:]
         assert r["pb"].shape == ref.shape, (r["pb"].shape, ref.shape)
         return float(np.max(np.abs(r["pb"] - ref)))
 
-    t_script = time.perf_counter()
-    ref_step = reference(step)
-    reference(ramp)
-    # Is the reference converged? Compare it with one a decade tighter (looser in --quick).
-    rtol_chk = RTOL_REF / 10 if not quick else RTOL_REF * 10
-    chk = run(m, x0, step, METRIC_DT, "Radau", rtol_chk)
-    d_ref = float(np.max(np.abs(chk["pb"] - ref_step)))
-    d_ref_end = abs(float(chk["pb"][-1] - ref_step[-1]))
+    def timed(self, pieces: Pieces, dt: float | None, method: str, rtol: float, n: int) -> dict[str, Any]:
+        """The best of n runs, with its error."""
+        best = None
+        for _ in range(n):
+            r = run(self.m, self.x0, pieces, dt, method, rtol)
+            if best is None or r["wall"] < best["wall"]:
+                best = r
+        best["err"] = self.error(best, pieces, dt)
+        return best
 
+
+class Problem:
+    """One problem of fmu_bench: its name, key, input pieces and output interval, with the
+    FMU's time and error on it."""
+
+    def __init__(self, name: str, key: str, pieces: Pieces, dt: float | None, fmu: dict[str, float]) -> None:
+        self.name, self.key, self.pieces, self.dt = name, key, pieces, dt
+        self.t_fmu, self.e_fmu = fmu.get(key), fmu.get("err_" + key)
+        self.fmu_ms = f"{self.t_fmu * 1e3:.3f}" if self.t_fmu else "-"
+        self.fmu_err = f"{self.e_fmu:.3g}" if self.e_fmu is not None else "-"
+
+    def row(self, method: str, r: dict[str, Any], label: str) -> None:
+        ratio = fmt_ratio(r["wall"] / self.t_fmu) if self.t_fmu else "-"
+        print(
+            f"| {self.name} | {method} | {fmt_rtol(r['rtol'])} {label} | {r['err']:.3g} | {r['wall'] * 1e3:.1f} | "
+            f"{r['nfev']} | {r['njev']} | {r['nlu']} | {self.fmu_ms} | {self.fmu_err} | {ratio} |"
+        )
+        sys.stdout.flush()
+
+    def note(self, method: str, text: str) -> None:
+        print(f"| {self.name} | {method} | {text} | | | | | | {self.fmu_ms} | {self.fmu_err} | |")
+        sys.stdout.flush()
+
+
+def radau_equal_accuracy(
+    runs: Runs, problem: Problem, base: dict[str, Any], tried: dict[float, dict[str, Any]]
+) -> tuple[dict[str, Any] | None, str]:
+    """Radau from the loosest rtol of the grid to the first whose error is at most the
+    FMU's, timed again (best of reps) if it is not the base run."""
+    chosen, why = None, ""
+    for rtol in RTOL_GRID:
+        r = tried.get(rtol) or runs.timed(problem.pieces, problem.dt, "Radau", rtol, 1)
+        tried[rtol] = r
+        if r["err"] <= problem.e_fmu:
+            chosen = r
+            break
+    if chosen is None:
+        why = f"not reached at rtol {fmt_rtol(RTOL_GRID[-1])}"
+    elif chosen is not base and runs.reps > 1:
+        again = runs.timed(problem.pieces, problem.dt, "Radau", chosen["rtol"], runs.reps - 1)
+        if again["wall"] < chosen["wall"]:
+            tried[chosen["rtol"]] = chosen = again
+    return chosen, why
+
+
+def bdf_equal_accuracy(
+    runs: Runs, problem: Problem, base: dict[str, Any], tried: dict[float, dict[str, Any]], spent: float
+) -> tuple[dict[str, Any] | None, str]:
+    """BDF from RTOL towards the FMU's error, at most BDF_POINTS grid points and BDF_BUDGET
+    seconds (counted from `spent`)."""
+    j = RTOL_GRID.index(RTOL)
+    looser = base["err"] <= problem.e_fmu
+    chosen, why = (base if looser else None), ""
+    order = RTOL_GRID[j - 1::-1] if looser else RTOL_GRID[j + 1:]
+    for rtol in order[: BDF_POINTS - 1]:
+        if time.perf_counter() - spent >= BDF_BUDGET:
+            why = "not reached within budget" if chosen is None else "looser not tried (budget)"
+            break
+        r = runs.timed(problem.pieces, problem.dt, "BDF", rtol, 1)
+        tried[rtol] = r
+        if r["err"] <= problem.e_fmu:
+            chosen = r
+            if not looser:
+                break
+        elif looser:
+            break
+    else:
+        if chosen is None:
+            why = f"not reached within {BDF_POINTS} grid points"
+    return chosen, why
+
+
+def bench_problem(runs: Runs, problem: Problem, summary: list[str], scanned: list[tuple]) -> None:
+    """Both methods on one problem at RTOL and at equal accuracy: the table's rows, a line of
+    the summary, the runs by rtol."""
+    scan_eq = problem.e_fmu is not None and not (runs.quick and problem.key == "step_30000")
+    for method in ("Radau", "BDF"):
+        tried = {}  # rtol -> run, every run of this problem and method
+        spent = time.perf_counter()
+        base = runs.timed(problem.pieces, problem.dt, method, RTOL, runs.reps if method == "Radau" else 1)
+        tried[RTOL] = base
+        problem.row(method, base, "(same rtol)")
+        if problem.e_fmu is None:
+            problem.note(method, "no FMU error given: same rtol only")
+            continue
+        if not scan_eq or (method == "BDF" and runs.quick):
+            continue
+        if method == "Radau":
+            chosen, why = radau_equal_accuracy(runs, problem, base, tried)
+        else:
+            chosen, why = bdf_equal_accuracy(runs, problem, base, tried, spent)
+        if chosen is not None:
+            problem.row(method, chosen, "(equal accuracy)" + (f", {why}" if why else ""))
+        else:
+            problem.note(method, why)
+        scanned.append((problem.name, method, sorted(tried.values(), key=lambda r: -r["rtol"])))
+        if method == "Radau":
+            if chosen is not None and problem.t_fmu:
+                summary.append(
+                    f"- {problem.name}: Radau at rtol {fmt_rtol(chosen['rtol'])} (error {chosen['err']:.3g} Pa ≤ "
+                    f"the FMU's {problem.e_fmu:.3g} Pa) takes {chosen['wall'] * 1e3:.1f} ms, "
+                    f"{fmt_ratio(chosen['wall'] / problem.t_fmu)} × the FMU."
+                )
+            else:
+                summary.append(f"- {problem.name}: Radau {why or 'no FMU time'}.")
+    if problem.e_fmu is None:
+        summary.append(f"- {problem.name}: no FMU error given, compared at the same rtol only.")
+    elif not scan_eq:
+        summary.append(f"- {problem.name}: no equal-accuracy scan in quick mode.")
+
+
+def print_intro(runs: Runs, rtol_chk: float, d_ref: float, d_ref_end: float) -> None:
+    """The section's heading, how it measures, and the table's header."""
     print(f"## The independent scipy implementation (solve_ivp, atol = rtol × nominal, jac= its grouped FD Jacobian), "
           f"at rtol {fmt_rtol(RTOL)} and at equal accuracy\n")
     print(
@@ -157,10 +264,10 @@ def main() -> None:
         f"{', '.join(fmt_rtol(r) for r in RTOL_GRID)} whose error is at most the FMU's (Radau scans from the loosest; "
         f"BDF, one run of 10-20 s, tries at most {BDF_POINTS} grid points from {fmt_rtol(RTOL)} and stops once "
         f"{BDF_BUDGET:.0f} s are spent on a problem). "
-        f"Radau: best of {reps} runs; BDF: one run. The FMU time is section 1's C ABI time for the same problem "
+        f"Radau: best of {runs.reps} runs; BDF: one run. The FMU time is section 1's C ABI time for the same problem "
         "(step at t = 0; the ramp with its slope set). scipy interpolates at the output points instead of landing on "
         "them, which favours it."
-        + (" Quick mode: no BDF equal-accuracy scan, none for the 0.1 ms problem." if quick else "")
+        + (" Quick mode: no BDF equal-accuracy scan, none for the 0.1 ms problem." if runs.quick else "")
         + "\n"
     )
     print("| problem | method | rtol | p_brake error [Pa] | wall [ms] | RHS | Jacobians | LU | FMU [ms] "
@@ -168,106 +275,30 @@ def main() -> None:
     print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     sys.stdout.flush()
 
-    summary = []
-    scanned = []
-    for name, key, pieces, dt in problems:
-        t_fmu = fmu.get(key)
-        e_fmu = fmu.get("err_" + key)
-        fmu_ms = f"{t_fmu * 1e3:.3f}" if t_fmu else "-"
-        fmu_err = f"{e_fmu:.3g}" if e_fmu is not None else "-"
 
-        # The helpers are called within their iteration: the loop's values bound as defaults.
-        def row(
-            method: str, r: dict[str, Any], label: str, name: str = name, t_fmu: float | None = t_fmu,
-            fmu_ms: str = fmu_ms, fmu_err: str = fmu_err,
-        ) -> None:
-            ratio = fmt_ratio(r["wall"] / t_fmu) if t_fmu else "-"
-            print(
-                f"| {name} | {method} | {fmt_rtol(r['rtol'])} {label} | {r['err']:.3g} | {r['wall'] * 1e3:.1f} | "
-                f"{r['nfev']} | {r['njev']} | {r['nlu']} | {fmu_ms} | {fmu_err} | {ratio} |"
-            )
-            sys.stdout.flush()
-
-        def note(method: str, text: str, name: str = name, fmu_ms: str = fmu_ms, fmu_err: str = fmu_err) -> None:
-            print(f"| {name} | {method} | {text} | | | | | | {fmu_ms} | {fmu_err} | |")
-            sys.stdout.flush()
-
-        def timed(
-            method: str, rtol: float, n: int, pieces: Pieces = pieces, dt: float | None = dt
-        ) -> dict[str, Any]:
-            best = None
-            for _ in range(n):
-                r = run(m, x0, pieces, dt, method, rtol)
-                if best is None or r["wall"] < best["wall"]:
-                    best = r
-            best["err"] = error(best, pieces, dt)
-            return best
-
-        scan_eq = e_fmu is not None and not (quick and key == "step_30000")
-        for method in ("Radau", "BDF"):
-            runs = {}  # rtol -> run, every run of this problem and method
-            spent = time.perf_counter()
-            base = timed(method, RTOL, reps if method == "Radau" else 1)
-            runs[RTOL] = base
-            row(method, base, "(same rtol)")
-            if e_fmu is None:
-                note(method, "no FMU error given: same rtol only")
-                continue
-            if not scan_eq or (method == "BDF" and quick):
-                continue
-            chosen, why = None, ""
-            if method == "Radau":
-                for rtol in RTOL_GRID:
-                    r = runs.get(rtol) or timed(method, rtol, 1)
-                    runs[rtol] = r
-                    if r["err"] <= e_fmu:
-                        chosen = r
-                        break
-                if chosen is None:
-                    why = f"not reached at rtol {fmt_rtol(RTOL_GRID[-1])}"
-                elif chosen is not base and reps > 1:
-                    again = timed(method, chosen["rtol"], reps - 1)
-                    if again["wall"] < chosen["wall"]:
-                        runs[chosen["rtol"]] = chosen = again
-            else:
-                j = RTOL_GRID.index(RTOL)
-                looser = base["err"] <= e_fmu
-                chosen = base if looser else None
-                order = RTOL_GRID[j - 1::-1] if looser else RTOL_GRID[j + 1:]
-                for rtol in order[: BDF_POINTS - 1]:
-                    if time.perf_counter() - spent >= BDF_BUDGET:
-                        why = "not reached within budget" if chosen is None else "looser not tried (budget)"
-                        break
-                    r = timed(method, rtol, 1)
-                    runs[rtol] = r
-                    if r["err"] <= e_fmu:
-                        chosen = r
-                        if not looser:
-                            break
-                    elif looser:
-                        break
-                else:
-                    if chosen is None:
-                        why = f"not reached within {BDF_POINTS} grid points"
-            if chosen is not None:
-                row(method, chosen, "(equal accuracy)" + (f", {why}" if why else ""))
-            else:
-                note(method, why)
-            scanned.append((name, method, sorted(runs.values(), key=lambda r: -r["rtol"])))
-            if method == "Radau":
-                if chosen is not None and t_fmu:
-                    summary.append(
-                        f"- {name}: Radau at rtol {fmt_rtol(chosen['rtol'])} (error {chosen['err']:.3g} Pa ≤ the FMU's "
-                        f"{e_fmu:.3g} Pa) takes {chosen['wall'] * 1e3:.1f} ms, "
-                        f"{fmt_ratio(chosen['wall'] / t_fmu)} × the FMU."
-                    )
-                else:
-                    summary.append(f"- {name}: Radau {why or 'no FMU time'}.")
-        if e_fmu is None:
-            summary.append(f"- {name}: no FMU error given, compared at the same rtol only.")
-        elif not scan_eq:
-            summary.append(f"- {name}: no equal-accuracy scan in quick mode.")
-
+def main() -> None:
+    fmu = read_fmu(sys.argv[1])
+    runs = Runs("--quick" in sys.argv)
+    step = [(0.0, 3.0, 0.04, 0.04)]
+    ramp = [(0.0, 1.5, 0.0, 0.04), (1.5, 3.0, 0.04, 0.04), (3.0, 4.5, 0.04, 0.0)]
+    problems = [
+        Problem("40 mA step, one call to 3 s", "step_1", step, None, fmu),
+        Problem("40 mA step, output every 1 ms", "step_3000", step, 1e-3, fmu),
+        Problem("40 mA step, output every 0.1 ms", "step_30000", step, 1e-4, fmu),
+        Problem("40 mA ramp, output every 1 ms", "ramp_slope", ramp, 1e-3, fmu),
+    ]
+    t_script = time.perf_counter()
+    ref_step = runs.reference(step)
+    runs.reference(ramp)
+    # Is the reference converged? Compare it with one a decade tighter (looser in --quick).
+    rtol_chk = RTOL_REF / 10 if not runs.quick else RTOL_REF * 10
+    chk = run(runs.m, runs.x0, step, METRIC_DT, "Radau", rtol_chk)
+    d_ref = float(np.max(np.abs(chk["pb"] - ref_step)))
+    d_ref_end = abs(float(chk["pb"][-1] - ref_step[-1]))
+    print_intro(runs, rtol_chk, d_ref, d_ref_end)
+    summary, scanned = [], []
+    for problem in problems:
+        bench_problem(runs, problem, summary, scanned)
     print()
     if summary:
         print("Equal accuracy, Radau:\n")
