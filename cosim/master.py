@@ -86,13 +86,15 @@ class Slave:
 
 def initialise(valve_fmu: Slave, wheel: Slave, valve: int, p_supply: float | None, v0: float, surface: int) -> None:
     """Both FMUs into their initial state: the valve with no internal load spring (the wheel's
-    springs and stack are the load) and its start supply unless `p_supply` is given, the wheel
-    at the aircraft speed v0 on the runway `surface`."""
+    springs and stack are the load), the return springs' preload as its load and its start
+    supply unless `p_supply` is given; the wheel at the aircraft speed v0 on the runway
+    `surface`."""
     valve_fmu.fmu.setupExperiment(startTime=0.0)
     valve_fmu.fmu.enterInitializationMode()
     valve_fmu.fmu.setInteger([valve_fmu.ref["valve"]], [valve])
     supply = float(valve_fmu.start["p_supply"]) if p_supply is None else p_supply
-    valve_fmu.set({"actuator.Kg": 0.0, "p_supply": supply, "current": 0.0, "F_load": 500.0})
+    preload = float(wheel.start["F_return0"])
+    valve_fmu.set({"actuator.Kg": 0.0, "p_supply": supply, "current": 0.0, "F_load": preload})
     valve_fmu.fmu.exitInitializationMode()
     wheel.fmu.setupExperiment(startTime=0.0)
     wheel.fmu.enterInitializationMode()
