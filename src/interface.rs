@@ -10,4 +10,34 @@
 //! assert_eq!(Inputs::default().get(vr::CURRENT), Some(0.0));
 //! ```
 
-include!(concat!(env!("OUT_DIR"), "/variables.rs"));
+// Generated code: literals as the XML has them (a bound of pi/2 written out), and matches
+// that may have one arm for a base type with no variable.
+#[allow(clippy::approx_constant, clippy::match_single_binding)]
+mod generated {
+    include!(concat!(env!("OUT_DIR"), "/variables.rs"));
+}
+pub use generated::*;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmi::variable::Causality;
+
+    /// The parameter table of validation/MODEL.md agrees with the model description.
+    #[test]
+    fn model_md_lists_every_parameter() {
+        let doc = include_str!("../validation/MODEL.md");
+        for v in VARIABLES.iter().filter(|v| v.causality == Causality::Parameter) {
+            let row = doc.lines().find(|l| l.starts_with(&format!("| `{}` |", v.name)));
+            let row = row.unwrap_or_else(|| panic!("validation/MODEL.md has no row for {}", v.name));
+            let start: f64 = row.split('|').nth(2).unwrap().trim().parse().unwrap();
+            assert_eq!(
+                Some(start),
+                v.start,
+                "validation/MODEL.md: {} is {start}, the model description says {:?}",
+                v.name,
+                v.start
+            );
+        }
+    }
+}

@@ -91,7 +91,7 @@ mod tests {
                     0.04
                 }
             };
-            let mut sim = Simulation::new(p.clone()).unwrap();
+            let mut sim = Simulation::<Valve>::new(p.clone()).unwrap();
             sim.initialize(0.0, Inputs { current: 0.0, p_supply: 15e6, F_load: 0.0 }).unwrap();
             let t_end = if ramp { 4.5 } else { 0.6 };
             let dt = 0.02;
@@ -171,7 +171,7 @@ mod tests {
 
     #[test]
     fn sparse_iteration_matrices_solve_like_dense_lu_or_refuse() {
-        const GAMMA: f64 = 3.637_834_252_744_495_7;
+        const GAMMA: f64 = 3.637_834_252_744_496;
         let mut refused = 0;
         let mut solved = 0;
         let mut worst = 0.0f64;

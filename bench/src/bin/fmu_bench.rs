@@ -32,6 +32,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 use brake_pressure_servo_valve::interface::{vr, Inputs, Parameters, GUID};
+use brake_pressure_servo_valve::model::Valve;
 use brake_pressure_servo_valve::simulation::Simulation;
 
 // --- counting allocator ------------------------------------------------------------------
@@ -364,7 +365,7 @@ impl Problem {
             // The references: no step limit within a doStep (the one of 3 s).
             params.solver.max_steps = params.solver.max_steps.max(10_000_000);
         }
-        let mut sim = Simulation::new(params).expect("simulation");
+        let mut sim = Simulation::<Valve>::new(params).expect("simulation");
         sim.initialize(0.0, Inputs::default()).expect("initialize");
         let n = self.steps();
         let h = self.t_end() / n as f64;
