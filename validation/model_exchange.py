@@ -24,6 +24,8 @@ import numpy as np
 from fmpy import read_model_description, simulate_fmu
 from fmpy.sundials.libraries import sundials_cvode
 
+from fmpy_inputs import input_signal
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 FMU = os.path.join(HERE, "..", "target", "fmu", "BrakePressureServoValve.fmu")
 T_STEP = 0.2  # s, time of the current step (paper, Figure 8a/b)
@@ -79,26 +81,23 @@ def counted_cvode(totals: dict[str, int]) -> Iterator[None]:
         fmpy.sundials.CVodeSolver = base
 
 
-def signal(points: list[tuple[float, float]], p_supply: float = 15e6) -> np.ndarray:
-    """fmpy input table from (t, current) pairs, a repeated time being a step."""
-    rows = [(t, i, p_supply, 0.0) for t, i in points]
-    return np.array(rows, dtype=[(n, np.float64) for n in ("time", "current", "p_supply", "F_load")])
+Corners = list[tuple[float, float]]  # (t, current), a repeated time being a step
 
 
-def experiments() -> dict[str, tuple[np.ndarray, float]]:
-    """The paper's step and ramp experiments: name -> (input table, stop time)."""
+def experiments() -> dict[str, tuple[Corners, float]]:
+    """The paper's step and ramp experiments: name -> (current corners, stop time); the other
+    inputs at their start values (fmpy_inputs.input_signal)."""
     steps = {
-        f"{ma} mA step": (signal([(0.0, 0.0), (T_STEP, 0.0), (T_STEP, ma * 1e-3), (1.5, ma * 1e-3)]), 1.5)
-        for ma in (20, 40)
+        f"{ma} mA step": ([(0.0, 0.0), (T_STEP, 0.0), (T_STEP, ma * 1e-3), (1.5, ma * 1e-3)], 1.5) for ma in (20, 40)
     }
-    ramp = signal([(0.0, 0.0), (1.5, 0.04), (3.0, 0.04), (4.5, 0.0)])
+    ramp = [(0.0, 0.0), (1.5, 0.04), (3.0, 0.04), (4.5, 0.0)]
     return {**steps, "40 mA ramp": (ramp, 4.5)}
 
 
 def simulate(
-    fmu: str, kind: str, inp: np.ndarray, stop_time: float, valve: int, outputs: list[str]
+    fmu: str, kind: str, corners: Corners, stop_time: float, valve: int, outputs: list[str]
 ) -> tuple[np.ndarray, dict[str, float]]:
-    """One run through fmpy at 1 ms samples; its result and what it cost."""
+    """One run through fmpy at 1 ms samples over the current's corners; its result and what it cost."""
     totals: dict[str, int] = {}
     extra = {"solver": "CVode", "relative_tolerance": RTOL} if kind == "ModelExchange" else {}
     start = time.perf_counter()
@@ -106,7 +105,7 @@ def simulate(
         result = simulate_fmu(
             fmu,
             fmi_type=kind,
-            input=inp,
+            input=input_signal(fmu, corners),
             start_values={"valve": valve},
             output=outputs,
             stop_time=stop_time,
@@ -119,7 +118,7 @@ def simulate(
 
 def samples(result: np.ndarray, name: str) -> dict[float, float]:
     """Value at each sample time (the last one recorded there: after an input event)."""
-    return {round(float(t), 9): float(v) for t, v in zip(result["time"], result[name])}
+    return {round(float(t), 9): float(v) for t, v in zip(result["time"], result[name], strict=True)}
 
 
 def deviation(a: np.ndarray, b: np.ndarray, name: str) -> tuple[float, float, int]:
