@@ -15,11 +15,20 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import time
+from ctypes import byref
 
 import numpy as np
-from fmpy import extract, read_model_description
+from fmpy import calloc, extract, free, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
+from fmpy.logging import addLoggerProxy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from antiskid_law import AntiSkidLaw  # noqa: E402
@@ -54,24 +63,50 @@ WHEEL_OUTPUTS = ["v", "omega", "x", "slip", "wheel_speed", "a_wheel", "F_reactio
                  "F_clamp", "T_brake", "F_tyre", "E_brake", "E_tyre", "E_drag", "E_kin"]
 
 
-class Slave:
-    """An instantiated co-simulation FMU with its value references and start values by name,
-    and the directory it was extracted to."""
+def _collecting_callbacks(log: list[str]) -> fmi2CallbackFunctions:
+    """fmpy's default callbacks with a logger that appends to `log` (fmpy's logger proxy
+    formats the message)."""
+    def logger(env: object, instance: bytes, status: int, category: bytes, message: bytes) -> None:
+        log.append(f"{instance.decode(errors='replace')}: {message.decode(errors='replace')}")
 
-    def __init__(self, path: str, name: str) -> None:
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    addLoggerProxy(byref(callbacks))
+    return callbacks
+
+
+class Slave:
+    """An instantiated co-simulation FMU with its value references, types and start values by
+    name, and the directory it was extracted to; with a list `log`, its log messages are
+    appended to it ("instance: message") instead of printed."""
+
+    def __init__(self, path: str, name: str, log: list[str] | None = None) -> None:
         md = read_model_description(path)
         self.unzipped = extract(path)
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.unzipped,
                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
         self.ref = {v.name: v.valueReference for v in md.modelVariables}
+        self.type = {v.name: v.type for v in md.modelVariables}
         self.start = {v.name: v.start for v in md.modelVariables}
-        self.fmu.instantiate()
+        self.fmu.instantiate(callbacks=None if log is None else _collecting_callbacks(log))
 
     def get(self, names: list[str]) -> dict[str, float]:
         return dict(zip(names, self.fmu.getReal([self.ref[n] for n in names]), strict=True))
 
     def set(self, values: dict[str, float]) -> None:
         self.fmu.setReal([self.ref[n] for n in values], list(values.values()))
+
+    def set_values(self, values: dict[str, float]) -> None:
+        """Set named parameters or inputs of any Real or Integer-like type (from the model
+        description), e.g. {"solver.max_steps": 100, "spool.W": 2.55e-3}."""
+        reals = {n: v for n, v in values.items() if self.type[n] == "Real"}
+        ints = {n: v for n, v in values.items() if self.type[n] != "Real"}
+        if reals:
+            self.fmu.setReal([self.ref[n] for n in reals], [float(v) for v in reals.values()])
+        if ints:
+            self.fmu.setInteger([self.ref[n] for n in ints], [int(v) for v in ints.values()])
 
     def free(self) -> None:
         """Terminate (if it can still be: not after an error) and free the instance, remove the
@@ -84,45 +119,82 @@ class Slave:
         shutil.rmtree(self.unzipped, ignore_errors=True)
 
 
-def initialise(valve_fmu: Slave, wheel: Slave, valve: int, p_supply: float | None, v0: float, surface: int) -> None:
-    """Both FMUs into their initial state: the valve with no internal load spring (the wheel's
-    springs and stack are the load), the return springs' preload as its load and its start
-    supply unless `p_supply` is given; the wheel at the aircraft speed v0 on the runway
-    `surface`."""
+def initialise_valve(valve_fmu: Slave, wheel: Slave, valve: int, p_supply: float | None,
+                     parameters: dict[str, float] | None) -> None:
+    """The valve into its initial state: no internal load spring (the wheel's springs and
+    stack are the load), the wheel's return-spring preload as its load, its start supply
+    unless `p_supply` is given, then `parameters` by name."""
     valve_fmu.fmu.setupExperiment(startTime=0.0)
     valve_fmu.fmu.enterInitializationMode()
     valve_fmu.fmu.setInteger([valve_fmu.ref["valve"]], [valve])
     supply = float(valve_fmu.start["p_supply"]) if p_supply is None else p_supply
     preload = float(wheel.start["F_return0"])
     valve_fmu.set({"actuator.Kg": 0.0, "p_supply": supply, "current": 0.0, "F_load": preload})
+    valve_fmu.set_values(parameters or {})
     valve_fmu.fmu.exitInitializationMode()
+
+
+def initialise_wheel(wheel: Slave, v0: float, surface: int, parameters: dict[str, float] | None) -> None:
+    """The wheel at the aircraft speed v0 on the runway `surface`, then `parameters` by name."""
     wheel.fmu.setupExperiment(startTime=0.0)
     wheel.fmu.enterInitializationMode()
     wheel.set({"v0": v0})
     wheel.fmu.setInteger([wheel.ref["surface"]], [surface])
+    wheel.set_values(parameters or {})
     wheel.fmu.exitInitializationMode()
 
 
 def run(h: float = 1e-3, t_end: float = 5.0, v0: float = 70.0, surface: int = 1, valve: int = 1,
         antiskid: bool = True, wheel_fmu: str | None = None, p_supply: float | None = None, record_every: int = 1,
-        fixed_current: float | None = None) -> dict[str, np.ndarray]:
+        fixed_current: float | None = None, valve_fmu: str | None = None,
+        valve_parameters: dict[str, float] | None = None, wheel_parameters: dict[str, float] | None = None,
+        antiskid_gains: dict[str, float] | None = None, v_stop: float = 0.0, timing: dict[str, float] | None = None,
+        log: list[str] | None = None) -> dict[str, np.ndarray]:
     """Run the rollout; returns a dict of arrays (time, the wheel's and valve's outputs,
     the current). fixed_current replaces pilot and anti-skid by a constant current;
-    p_supply None keeps the valve's start supply."""
+    p_supply None keeps the valve's start supply. valve_parameters and wheel_parameters set
+    parameters of the two FMUs by name, antiskid_gains those of AntiSkidLaw; the run ends at
+    t_end or once the aircraft speed is at or below v_stop. timing, a dict, gets the seconds
+    spent in the valve's and the wheel's doStep added to "valve" and "wheel". log, a list,
+    collects the FMUs' log messages."""
     build_dir = None
     if wheel_fmu is None:
         build_dir = tempfile.mkdtemp()
         wheel_fmu = build_wheel(build_dir)
-    valve_fmu = Slave(VALVE_FMU, "valve")
-    wheel = Slave(wheel_fmu, "wheel")
+    valve_slave = Slave(valve_fmu or VALVE_FMU, "valve", log)
+    wheel = Slave(wheel_fmu, "wheel", log)
     try:
-        initialise(valve_fmu, wheel, valve, p_supply, v0, surface)
-        controller = AntiSkid()
+        initialise_valve(valve_slave, wheel, valve, p_supply, valve_parameters)
+        initialise_wheel(wheel, v0, surface, wheel_parameters)
+        controller = AntiSkid(**(antiskid_gains or {}))
+        loop = Rollout(valve_slave, wheel, timing if timing is not None else {})
+        return loop.run(controller, h, t_end, antiskid, fixed_current, record_every, v_stop)
+    except Exception as e:
+        if log:  # what the FMUs said up to the failure, before the clean-up below adds to it
+            e.add_note(" | ".join(log))
+        raise
+    finally:
+        for slave in (valve_slave, wheel):
+            slave.free()
+        if build_dir:
+            shutil.rmtree(build_dir, ignore_errors=True)
+
+
+class Rollout:
+    """The coupled steps of one rollout (Gauss-Seidel, wheel first)."""
+
+    def __init__(self, valve: Slave, wheel: Slave, timing: dict[str, float]) -> None:
+        self.valve, self.wheel, self.timing = valve, wheel, timing
+        self.timing.setdefault("valve", 0.0)
+        self.timing.setdefault("wheel", 0.0)
+
+    def run(self, controller: AntiSkidLaw, h: float, t_end: float, antiskid: bool, fixed_current: float | None,
+            record_every: int, v_stop: float) -> dict[str, np.ndarray]:
+        valve, wheel, timing = self.valve, self.wheel, self.timing
         n = int(round(t_end / h))
         rows = []
-        valve_out = valve_fmu.get(VALVE_OUTPUTS)
+        valve_out = valve.get(VALVE_OUTPUTS)
         wheel_out = wheel.get(WHEEL_OUTPUTS)
-        t = 0.0
         for k in range(n + 1):
             t = k * h
             if antiskid:
@@ -133,23 +205,22 @@ def run(h: float = 1e-3, t_end: float = 5.0, v0: float = 70.0, surface: int = 1,
                 i_cmd = fixed_current
             if k % record_every == 0:
                 rows.append([t, i_cmd] + [valve_out[c] for c in VALVE_OUTPUTS] + [wheel_out[c] for c in WHEEL_OUTPUTS])
-            if k == n or wheel_out["v"] <= 0.0:
+            if k == n or wheel_out["v"] <= v_stop:
                 break
+            t0 = time.perf_counter()
             wheel.set({name: valve_out[name] for name in ("p_brake", "y_piston", "v_piston")})
             wheel.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
             wheel_out = wheel.get(WHEEL_OUTPUTS)
-            valve_fmu.set({"current": i_cmd, "F_load": wheel_out["F_reaction"]})
-            valve_fmu.fmu.setRealInputDerivatives([valve_fmu.ref["F_load"]], [1], [wheel_out["F_reaction_dot"]])
-            valve_fmu.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-            valve_out = valve_fmu.get(VALVE_OUTPUTS)
+            t1 = time.perf_counter()
+            valve.set({"current": i_cmd, "F_load": wheel_out["F_reaction"]})
+            valve.fmu.setRealInputDerivatives([valve.ref["F_load"]], [1], [wheel_out["F_reaction_dot"]])
+            valve.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            valve_out = valve.get(VALVE_OUTPUTS)
+            timing["wheel"] += t1 - t0
+            timing["valve"] += time.perf_counter() - t1
         names = ["time", "current"] + VALVE_OUTPUTS + WHEEL_OUTPUTS
         table = np.array(rows)
         return {name: table[:, j] for j, name in enumerate(names)}
-    finally:
-        for slave in (valve_fmu, wheel):
-            slave.free()
-        if build_dir:
-            shutil.rmtree(build_dir, ignore_errors=True)
 
 
 def main() -> None:
