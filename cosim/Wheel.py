@@ -13,6 +13,8 @@ aerodynamic drag. The energies dissipated by the brake, in tyre slip and by drag
 integrated with the states (RK4 substeps), so an energy balance can be checked.
 """
 import math
+from collections.abc import Callable
+from typing import Any
 
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
 
@@ -26,7 +28,7 @@ class Wheel(Fmi2Slave):
     author = "brake pressure servo valve project"
     description = "Braked main-gear wheel, brake stack, tyre and aircraft share"
 
-    def __init__(self, **kwargs):
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
         # inputs
         self.p_brake = 0.0
@@ -85,12 +87,12 @@ class Wheel(Fmi2Slave):
                      "wheel_speed", "a_wheel", "E_kin"):
             self.register_variable(Real(name, causality=Fmi2Causality.output))
 
-    def exit_initialization_mode(self):
+    def exit_initialization_mode(self) -> None:
         self.v = self.v0
         self.omega = self.v0 / self.R
         self._outputs(0.0)
 
-    def _clamp(self):
+    def _clamp(self) -> tuple[float, float]:
         pen = self.y_piston - self.clearance
         if pen > 0.0:
             f = self.k_stack * pen + self.d_stack * self.v_piston
@@ -101,7 +103,7 @@ class Wheel(Fmi2Slave):
             f, df = 0.0, 0.0
         return f, df
 
-    def _stage_function(self, Fc):
+    def _stage_function(self, Fc: float) -> Callable[[float, float], tuple[float, ...]]:
         """The right-hand side for a clamp force held over the step, with the parameters
         bound once (the RK4 substeps spend most of a rollout's time here): f(v, omega) gives
         the derivatives of v, omega, x, E_brake, E_tyre, E_drag, then the slip, the tyre
@@ -112,7 +114,7 @@ class Wheel(Fmi2Slave):
         drag = 0.5 * self.rho * self.CdA
         exp, tanh, copysign = math.exp, math.tanh, math.copysign
 
-        def f(v, omega):
+        def f(v: float, omega: float) -> tuple[float, ...]:
             slip_speed = v - omega * R
             s = slip_speed / (v if v > v_min else v_min)
             a = abs(s)
@@ -127,7 +129,7 @@ class Wheel(Fmi2Slave):
 
         return f
 
-    def do_step(self, current_time, step_size):
+    def do_step(self, current_time: float, step_size: float) -> bool:
         Fc, _ = self._clamp()
         n = max(1, math.ceil(step_size / self.h_max - 1e-9))
         h = step_size / n
@@ -149,7 +151,7 @@ class Wheel(Fmi2Slave):
         self._outputs(Fc)
         return True
 
-    def _outputs(self, Fc_step):
+    def _outputs(self, Fc_step: float) -> None:
         Fc, dFc = self._clamp()
         out = self._stage_function(Fc)(self.v, self.omega)
         self.a_wheel = out[1] * self.R

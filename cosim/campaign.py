@@ -12,11 +12,16 @@ import argparse
 import os
 import sys
 import time
+from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 from tqdm import tqdm
+
+if TYPE_CHECKING:
+    from dask.distributed import Client
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
@@ -55,7 +60,7 @@ def write_results(out: str, rows: pd.DataFrame, spec: Spec) -> None:
     os.replace(tmp, out)
 
 
-def connect(scheduler: str | None, workers: int | None):
+def connect(scheduler: str | None, workers: int | None) -> "Client":
     """A client of the cluster at `scheduler`, or of a new LocalCluster with one worker
     process of one thread per core (or `workers`)."""
     from dask.distributed import Client, LocalCluster
@@ -68,7 +73,10 @@ def connect(scheduler: str | None, workers: int | None):
     return Client(cluster)
 
 
-def run_campaign(spec: Spec, out: str, client, valve_fmu: str, wheel_fmu: str, on_row=None) -> dict:
+def run_campaign(
+    spec: Spec, out: str, client: "Client", valve_fmu: str, wheel_fmu: str,
+    on_row: Callable[[dict, "Client"], None] | None = None,
+) -> dict:
     """Submit every run of `spec` that `out` lacks, append each row as it arrives and
     rewrite `out`. on_row(row, client), if given, is called after each row is written (an
     exception from it stops the campaign, which a rerun resumes). Returns counts."""
@@ -99,7 +107,7 @@ def run_campaign(spec: Spec, out: str, client, valve_fmu: str, wheel_fmu: str, o
     return counts
 
 
-def parse_args(argv):
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--spec", required=True, help="campaign specification (TOML)")
     ap.add_argument("--out", required=True, help="results file (parquet)")
@@ -109,7 +117,7 @@ def parse_args(argv):
     return ap.parse_args(argv)
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
     a = parse_args(argv)
     try:
         spec = load_spec(a.spec, a.fmu)

@@ -2,6 +2,7 @@
 import os
 
 import matplotlib
+
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
@@ -75,7 +76,7 @@ def plot(rows: pd.DataFrame, column: str, label: str, path: str) -> None:
     ok = rows[rows["status"] == "ok"]
     runways = list(dict.fromkeys(rows["runway"]))
     fig, axes = plt.subplots(1, len(runways), figsize=(4.2 * len(runways), 3.6), squeeze=False)
-    for ax, runway in zip(axes[0], runways):
+    for ax, runway in zip(axes[0], runways, strict=True):
         part = ok[ok["runway"] == runway]
         groups = [(f"{v}\n{s:g} m/s", g[column].to_numpy()) for (v, s), g in part.groupby(["valve", "speed"])]
         if groups:

@@ -12,7 +12,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import master  # noqa: E402
 from antiskid_law import AntiSkidLaw  # noqa: E402
-from campaign_spec import G, SURFACES, Run, peak_friction  # noqa: E402
+from campaign_spec import SURFACES, G, Run, peak_friction  # noqa: E402
 
 LOCKED_SLIP = 0.9
 METRICS = ("stop_distance", "stop_time", "antiskid_efficiency", "p_brake_max", "locked_fraction")

@@ -13,9 +13,12 @@ import os
 import sys
 import tomllib
 import zlib
+from collections.abc import Collection
+from typing import Any
 
 import numpy as np
 from fmpy import read_model_description
+from fmpy.model_description import ScalarVariable
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from antiskid_law import AntiSkidLaw  # noqa: E402
@@ -187,7 +190,7 @@ def load_spec(path: str, valve_fmu: str) -> Spec:
                 v_stop, items, nominal)
 
 
-def _names(raw, key, known):
+def _names(raw: dict[str, Any], key: str, known: Collection[str]) -> list[str]:
     values = raw[key]
     if not isinstance(values, list) or not values:
         raise SpecError(f"'{key}' must be a non-empty list of names from {sorted(known)}")
@@ -199,11 +202,11 @@ def _names(raw, key, known):
     return list(values)
 
 
-def _is_number(x):
+def _is_number(x: object) -> bool:
     return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
 
 
-def _positive_list(raw, key, unit):
+def _positive_list(raw: dict[str, Any], key: str, unit: str) -> list[float]:
     values = raw[key]
     if not isinstance(values, list) or not values or not all(_is_number(v) for v in values):
         raise SpecError(f"'{key}' must be a non-empty list of numbers in {unit}")
@@ -215,14 +218,14 @@ def _positive_list(raw, key, unit):
     return [float(v) for v in values]
 
 
-def _integer(raw, key, least):
+def _integer(raw: dict[str, Any], key: str, least: int) -> int:
     v = raw[key]
     if not isinstance(v, int) or isinstance(v, bool) or v < least:
         raise SpecError(f"'{key}' must be an integer of at least {least}, got {v!r}")
     return v
 
 
-def _positive(raw, key, default):
+def _positive(raw: dict[str, Any], key: str, default: float) -> float:
     if key not in raw:
         return default
     v = raw[key]
@@ -231,7 +234,7 @@ def _positive(raw, key, default):
     return float(v)
 
 
-def _antiskid(sets):
+def _antiskid(sets: object) -> list[dict[str, float]]:
     if not isinstance(sets, list) or not sets or not all(isinstance(s, dict) for s in sets):
         raise SpecError("'antiskid' must be a list of tables ([[antiskid]]) of AntiSkidLaw parameters")
     for s in sets:
@@ -243,14 +246,14 @@ def _antiskid(sets):
     return [{k: float(v) for k, v in s.items()} for s in sets]
 
 
-def _check_parameter(name, variables, where):
+def _check_parameter(name: str | None, variables: dict[str, ScalarVariable], where: str) -> ScalarVariable:
     v = variables.get(name)
     if v is None or v.causality != "parameter" or name == "valve":
         raise SpecError(f"unknown valve parameter {name!r} in {where} (not a parameter of the valve FMU)")
     return v
 
 
-def _parameters(table, variables):
+def _parameters(table: object, variables: dict[str, ScalarVariable]) -> dict[str, float]:
     if not isinstance(table, dict):
         raise SpecError("'parameters' must be a table of valve parameter names and values")
     for name, value in table.items():
@@ -260,7 +263,7 @@ def _parameters(table, variables):
     return dict(table)
 
 
-def _tolerances(entries, variables):
+def _tolerances(entries: object, variables: dict[str, ScalarVariable]) -> list[Tolerance]:
     if not isinstance(entries, list) or not all(isinstance(e, dict) for e in entries):
         raise SpecError("'tolerance' must be a list of tables ([[tolerance]])")
     out = []

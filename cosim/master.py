@@ -10,7 +10,6 @@ valve current for the step.
     python cosim/master.py [--surface 2] [--valve 1] [--v0 70] [--t-end 10] [--h 1e-3]
 """
 import argparse
-import functools
 import os
 import shutil
 import subprocess
@@ -21,8 +20,14 @@ from ctypes import byref
 
 import numpy as np
 from fmpy import calloc, extract, free, read_model_description
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                       fmi2CallbackLoggerTYPE)
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
 from fmpy.logging import addLoggerProxy
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -32,7 +37,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 VALVE_FMU = os.environ.get("BPSV_FMU", os.path.join(ROOT, "target", "fmu", "BrakePressureServoValve.fmu"))
 
 
-def build_wheel(out_dir):
+def build_wheel(out_dir: str) -> str:
     """Build Wheel.fmu with pythonfmu, the way its users would."""
     exe = os.path.join(os.path.dirname(sys.executable), "pythonfmu")
     subprocess.run([exe, "build", "-f", os.path.join(ROOT, "cosim", "Wheel.py"), "-d", out_dir],
@@ -40,7 +45,7 @@ def build_wheel(out_dir):
     return os.path.join(out_dir, "Wheel.fmu")
 
 
-def build_antiskid(out_dir):
+def build_antiskid(out_dir: str) -> str:
     """Build AntiSkid.fmu (the controller law of antiskid_law.py) with pythonfmu."""
     exe = os.path.join(os.path.dirname(sys.executable), "pythonfmu")
     here = os.path.join(ROOT, "cosim")
@@ -53,22 +58,15 @@ def build_antiskid(out_dir):
 AntiSkid = AntiSkidLaw
 
 
-def instantiate(path, name, log=None):
-    """Extract and instantiate an FMU; with a list `log`, its log messages are appended to
-    it ("instance: message") instead of printed."""
-    md = read_model_description(path)
-    unzip = extract(path)
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier,
-                    instanceName=name)
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    fmu.instantiate(callbacks=None if log is None else _collecting_callbacks(log))
-    return fmu, vr, unzip
+VALVE_OUTPUTS = ["p_brake", "y_piston", "v_piston", "Q_brake"]
+WHEEL_OUTPUTS = ["v", "omega", "x", "slip", "wheel_speed", "a_wheel", "F_reaction", "F_reaction_dot",
+                 "F_clamp", "T_brake", "F_tyre", "E_brake", "E_tyre", "E_drag", "E_kin"]
 
 
-def _collecting_callbacks(log):
+def _collecting_callbacks(log: list[str]) -> fmi2CallbackFunctions:
     """fmpy's default callbacks with a logger that appends to `log` (fmpy's logger proxy
     formats the message)."""
-    def logger(env, instance, status, category, message):
+    def logger(env: object, instance: bytes, status: int, category: bytes, message: bytes) -> None:
         log.append(f"{instance.decode(errors='replace')}: {message.decode(errors='replace')}")
 
     callbacks = fmi2CallbackFunctions()
@@ -79,128 +77,153 @@ def _collecting_callbacks(log):
     return callbacks
 
 
-@functools.lru_cache(maxsize=8)
-def variable_types(path):
-    """Name -> FMI type ("Real", "Integer", "Enumeration", ...) of an FMU's variables."""
-    return {v.name: v.type for v in read_model_description(path).modelVariables}
+class Slave:
+    """An instantiated co-simulation FMU with its value references, types and start values by
+    name, and the directory it was extracted to; with a list `log`, its log messages are
+    appended to it ("instance: message") instead of printed."""
+
+    def __init__(self, path: str, name: str, log: list[str] | None = None) -> None:
+        md = read_model_description(path)
+        self.unzipped = extract(path)
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.unzipped,
+                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        self.ref = {v.name: v.valueReference for v in md.modelVariables}
+        self.type = {v.name: v.type for v in md.modelVariables}
+        self.start = {v.name: v.start for v in md.modelVariables}
+        self.fmu.instantiate(callbacks=None if log is None else _collecting_callbacks(log))
+
+    def get(self, names: list[str]) -> dict[str, float]:
+        return dict(zip(names, self.fmu.getReal([self.ref[n] for n in names]), strict=True))
+
+    def set(self, values: dict[str, float]) -> None:
+        self.fmu.setReal([self.ref[n] for n in values], list(values.values()))
+
+    def set_values(self, values: dict[str, float]) -> None:
+        """Set named parameters or inputs of any Real or Integer-like type (from the model
+        description), e.g. {"solver.max_steps": 100, "spool.W": 2.55e-3}."""
+        reals = {n: v for n, v in values.items() if self.type[n] == "Real"}
+        ints = {n: v for n, v in values.items() if self.type[n] != "Real"}
+        if reals:
+            self.fmu.setReal([self.ref[n] for n in reals], [float(v) for v in reals.values()])
+        if ints:
+            self.fmu.setInteger([self.ref[n] for n in ints], [int(v) for v in ints.values()])
+
+    def free(self) -> None:
+        """Terminate (if it can still be: not after an error) and free the instance, remove the
+        extracted files."""
+        try:
+            self.fmu.terminate()
+        except FMICallException:
+            pass
+        self.fmu.freeInstance()
+        shutil.rmtree(self.unzipped, ignore_errors=True)
 
 
-def set_values(fmu, path, vr, values):
-    """Set named parameters or inputs of any Real or Integer-like type (from the model
-    description), e.g. {"solver.max_steps": 100, "spool.W": 2.55e-3}."""
-    types = variable_types(path)
-    reals = {n: v for n, v in values.items() if types[n] == "Real"}
-    ints = {n: v for n, v in values.items() if types[n] != "Real"}
-    if reals:
-        fmu.setReal([vr[n] for n in reals], [float(v) for v in reals.values()])
-    if ints:
-        fmu.setInteger([vr[n] for n in ints], [int(v) for v in ints.values()])
+def initialise_valve(valve_fmu: Slave, wheel: Slave, valve: int, p_supply: float | None,
+                     parameters: dict[str, float] | None) -> None:
+    """The valve into its initial state: no internal load spring (the wheel's springs and
+    stack are the load), the wheel's return-spring preload as its load, its start supply
+    unless `p_supply` is given, then `parameters` by name."""
+    valve_fmu.fmu.setupExperiment(startTime=0.0)
+    valve_fmu.fmu.enterInitializationMode()
+    valve_fmu.fmu.setInteger([valve_fmu.ref["valve"]], [valve])
+    supply = float(valve_fmu.start["p_supply"]) if p_supply is None else p_supply
+    preload = float(wheel.start["F_return0"])
+    valve_fmu.set({"actuator.Kg": 0.0, "p_supply": supply, "current": 0.0, "F_load": preload})
+    valve_fmu.set_values(parameters or {})
+    valve_fmu.fmu.exitInitializationMode()
 
 
-VALVE_OUTPUTS = ["p_brake", "y_piston", "v_piston", "Q_brake"]
-WHEEL_OUTPUTS = ["v", "omega", "x", "slip", "wheel_speed", "a_wheel", "F_reaction", "F_reaction_dot",
-                 "F_clamp", "T_brake", "F_tyre", "E_brake", "E_tyre", "E_drag", "E_kin"]
+def initialise_wheel(wheel: Slave, v0: float, surface: int, parameters: dict[str, float] | None) -> None:
+    """The wheel at the aircraft speed v0 on the runway `surface`, then `parameters` by name."""
+    wheel.fmu.setupExperiment(startTime=0.0)
+    wheel.fmu.enterInitializationMode()
+    wheel.set({"v0": v0})
+    wheel.fmu.setInteger([wheel.ref["surface"]], [surface])
+    wheel.set_values(parameters or {})
+    wheel.fmu.exitInitializationMode()
 
 
-def _initialize_valve(V, vv, valve_fmu, valve, p_supply, valve_parameters):
-    V.setupExperiment(startTime=0.0)
-    V.enterInitializationMode()
-    V.setInteger([vv["valve"]], [valve])
-    V.setReal([vv["actuator.Kg"], vv["p_supply"], vv["current"], vv["F_load"]], [0.0, p_supply, 0.0, 500.0])
-    set_values(V, valve_fmu, vv, valve_parameters or {})
-    V.exitInitializationMode()
-
-
-def _initialize_wheel(W, wv, wheel_fmu, v0, surface, wheel_parameters):
-    W.setupExperiment(startTime=0.0)
-    W.enterInitializationMode()
-    W.setReal([wv["v0"]], [v0])
-    W.setInteger([wv["surface"]], [surface])
-    set_values(W, wheel_fmu, wv, wheel_parameters or {})
-    W.exitInitializationMode()
-
-
-def run(h=1e-3, t_end=5.0, v0=70.0, surface=1, valve=1, antiskid=True, wheel_fmu=None,
-        p_supply=15e6, record_every=1, fixed_current=None, valve_fmu=None, valve_parameters=None,
-        wheel_parameters=None, antiskid_gains=None, v_stop=0.0, timing=None, log=None):
+def run(h: float = 1e-3, t_end: float = 5.0, v0: float = 70.0, surface: int = 1, valve: int = 1,
+        antiskid: bool = True, wheel_fmu: str | None = None, p_supply: float | None = None, record_every: int = 1,
+        fixed_current: float | None = None, valve_fmu: str | None = None,
+        valve_parameters: dict[str, float] | None = None, wheel_parameters: dict[str, float] | None = None,
+        antiskid_gains: dict[str, float] | None = None, v_stop: float = 0.0, timing: dict[str, float] | None = None,
+        log: list[str] | None = None) -> dict[str, np.ndarray]:
     """Run the rollout; returns a dict of arrays (time, the wheel's and valve's outputs,
-    the current). fixed_current replaces pilot and anti-skid by a constant current.
-    valve_parameters and wheel_parameters set parameters of the two FMUs by name,
-    antiskid_gains those of AntiSkidLaw; the run ends at t_end or once the aircraft speed is
-    at or below v_stop. timing, a dict, gets the seconds spent in the valve's and the wheel's
-    doStep added to "valve" and "wheel". log, a list, collects the FMUs' log messages."""
-    tmp = None
+    the current). fixed_current replaces pilot and anti-skid by a constant current;
+    p_supply None keeps the valve's start supply. valve_parameters and wheel_parameters set
+    parameters of the two FMUs by name, antiskid_gains those of AntiSkidLaw; the run ends at
+    t_end or once the aircraft speed is at or below v_stop. timing, a dict, gets the seconds
+    spent in the valve's and the wheel's doStep added to "valve" and "wheel". log, a list,
+    collects the FMUs' log messages."""
+    build_dir = None
     if wheel_fmu is None:
-        tmp = tempfile.mkdtemp()
-        wheel_fmu = build_wheel(tmp)
-    valve_fmu = valve_fmu or VALVE_FMU
-    V, vv, uv = instantiate(valve_fmu, "valve", log)
-    W, wv, uw = instantiate(wheel_fmu, "wheel", log)
+        build_dir = tempfile.mkdtemp()
+        wheel_fmu = build_wheel(build_dir)
+    valve_slave = Slave(valve_fmu or VALVE_FMU, "valve", log)
+    wheel = Slave(wheel_fmu, "wheel", log)
     try:
-        _initialize_valve(V, vv, valve_fmu, valve, p_supply, valve_parameters)
-        _initialize_wheel(W, wv, wheel_fmu, v0, surface, wheel_parameters)
-        ctl = AntiSkid(**(antiskid_gains or {}))
-        loop = _Loop(V, vv, W, wv, timing if timing is not None else {})
-        return loop.run(ctl, h, t_end, antiskid, fixed_current, record_every, v_stop)
+        initialise_valve(valve_slave, wheel, valve, p_supply, valve_parameters)
+        initialise_wheel(wheel, v0, surface, wheel_parameters)
+        controller = AntiSkid(**(antiskid_gains or {}))
+        loop = Rollout(valve_slave, wheel, timing if timing is not None else {})
+        return loop.run(controller, h, t_end, antiskid, fixed_current, record_every, v_stop)
     except Exception as e:
         if log:  # what the FMUs said up to the failure, before the clean-up below adds to it
             e.add_note(" | ".join(log))
         raise
     finally:
-        for f in (V, W):
-            try:
-                f.terminate()
-            except Exception:
-                pass
-            f.freeInstance()
-        for d in (uv, uw, tmp):
-            if d:
-                shutil.rmtree(d, ignore_errors=True)
+        for slave in (valve_slave, wheel):
+            slave.free()
+        if build_dir:
+            shutil.rmtree(build_dir, ignore_errors=True)
 
 
-class _Loop:
+class Rollout:
     """The coupled steps of one rollout (Gauss-Seidel, wheel first)."""
 
-    def __init__(self, V, vv, W, wv, timing):
-        self.V, self.vv, self.W, self.wv, self.timing = V, vv, W, wv, timing
-        self.vref = [vv[n] for n in VALVE_OUTPUTS]
-        self.wref = [wv[n] for n in WHEEL_OUTPUTS]
-        self.win = [wv["p_brake"], wv["y_piston"], wv["v_piston"]]
+    def __init__(self, valve: Slave, wheel: Slave, timing: dict[str, float]) -> None:
+        self.valve, self.wheel, self.timing = valve, wheel, timing
         self.timing.setdefault("valve", 0.0)
         self.timing.setdefault("wheel", 0.0)
 
-    def run(self, ctl, h, t_end, antiskid, fixed_current, record_every, v_stop):
-        V, vv, W, timing = self.V, self.vv, self.W, self.timing
+    def run(self, controller: AntiSkidLaw, h: float, t_end: float, antiskid: bool, fixed_current: float | None,
+            record_every: int, v_stop: float) -> dict[str, np.ndarray]:
+        valve, wheel, timing = self.valve, self.wheel, self.timing
         n = int(round(t_end / h))
         rows = []
-        y = dict(zip(VALVE_OUTPUTS, V.getReal(self.vref)))
-        w = dict(zip(WHEEL_OUTPUTS, W.getReal(self.wref)))
+        valve_out = valve.get(VALVE_OUTPUTS)
+        wheel_out = wheel.get(WHEEL_OUTPUTS)
         for k in range(n + 1):
             t = k * h
-            i_cmd = ctl(t, h, w["slip"], w["a_wheel"], w["v"]) if antiskid else ctl.pedal(t)
+            if antiskid:
+                i_cmd = controller(t, h, wheel_out["slip"], wheel_out["a_wheel"], wheel_out["v"])
+            else:
+                i_cmd = controller.pedal(t)
             if fixed_current is not None:  # open loop, as in the SSP run
                 i_cmd = fixed_current
             if k % record_every == 0:
-                rows.append([t, i_cmd] + [y[c] for c in VALVE_OUTPUTS] + [w[c] for c in WHEEL_OUTPUTS])
-            if k == n or w["v"] <= v_stop:
+                rows.append([t, i_cmd] + [valve_out[c] for c in VALVE_OUTPUTS] + [wheel_out[c] for c in WHEEL_OUTPUTS])
+            if k == n or wheel_out["v"] <= v_stop:
                 break
             t0 = time.perf_counter()
-            W.setReal(self.win, [y["p_brake"], y["y_piston"], y["v_piston"]])
-            W.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-            w = dict(zip(WHEEL_OUTPUTS, W.getReal(self.wref)))
+            wheel.set({name: valve_out[name] for name in ("p_brake", "y_piston", "v_piston")})
+            wheel.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            wheel_out = wheel.get(WHEEL_OUTPUTS)
             t1 = time.perf_counter()
-            V.setReal([vv["current"], vv["F_load"]], [i_cmd, w["F_reaction"]])
-            V.setRealInputDerivatives([vv["F_load"]], [1], [w["F_reaction_dot"]])
-            V.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-            y = dict(zip(VALVE_OUTPUTS, V.getReal(self.vref)))
+            valve.set({"current": i_cmd, "F_load": wheel_out["F_reaction"]})
+            valve.fmu.setRealInputDerivatives([valve.ref["F_load"]], [1], [wheel_out["F_reaction_dot"]])
+            valve.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            valve_out = valve.get(VALVE_OUTPUTS)
             timing["wheel"] += t1 - t0
             timing["valve"] += time.perf_counter() - t1
         names = ["time", "current"] + VALVE_OUTPUTS + WHEEL_OUTPUTS
-        arr = np.array(rows)
-        return {nm: arr[:, j] for j, nm in enumerate(names)}
+        table = np.array(rows)
+        return {name: table[:, j] for j, name in enumerate(names)}
 
 
-def main():
+def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--surface", type=int, default=1)
     ap.add_argument("--valve", type=int, default=1)
@@ -208,8 +231,9 @@ def main():
     ap.add_argument("--t-end", type=float, default=10.0)
     ap.add_argument("--h", type=float, default=1e-3)
     ap.add_argument("--no-antiskid", action="store_true")
-    a = ap.parse_args()
-    r = run(h=a.h, t_end=a.t_end, v0=a.v0, surface=a.surface, valve=a.valve, antiskid=not a.no_antiskid)
+    args = ap.parse_args()
+    r = run(h=args.h, t_end=args.t_end, v0=args.v0, surface=args.surface, valve=args.valve,
+            antiskid=not args.no_antiskid)
     t = r["time"]
     for tt in np.linspace(0, t[-1], 11):
         j = np.searchsorted(t, tt)
@@ -217,9 +241,9 @@ def main():
         print(f"t={t[j]:6.3f} v={r['v'][j]:6.2f} ws={r['wheel_speed'][j]:6.2f} slip={r['slip'][j]:6.3f} "
               f"i={r['current'][j]*1e3:5.1f}mA pb={r['p_brake'][j]/1e6:6.3f}MPa y={r['y_piston'][j]*1e3:5.2f}mm "
               f"Fr={r['F_reaction'][j]:7.0f}N x={r['x'][j]:7.1f}m")
-    dE = r["E_kin"][0] - r["E_kin"][-1]
-    diss = r["E_brake"][-1] + r["E_tyre"][-1] + r["E_drag"][-1]
-    print(f"energy: lost {dE:.1f} J, dissipated {diss:.1f} J, rel. error {(dE - diss) / dE:.2e}")
+    lost = r["E_kin"][0] - r["E_kin"][-1]
+    dissipated = r["E_brake"][-1] + r["E_tyre"][-1] + r["E_drag"][-1]
+    print(f"energy: lost {lost:.1f} J, dissipated {dissipated:.1f} J, rel. error {(lost - dissipated) / lost:.2e}")
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@ import os
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import master  # noqa: E402
@@ -18,7 +19,7 @@ import master  # noqa: E402
 STEPS, H = 3000, 1e-3
 
 
-def best(f, repeat=3) -> float:
+def best(f: Callable[[], object], repeat: int = 3) -> float:
     """The smallest of `repeat` timings of f(), per step, in microseconds."""
     times = []
     for _ in range(repeat):
@@ -40,7 +41,8 @@ def python_do_step(path: str) -> float:
 
 
 def wheel_through_fmpy() -> tuple:
-    W, wv, _ = master.instantiate(master.build_wheel(tempfile.mkdtemp()), "wheel")
+    wheel = master.Slave(master.build_wheel(tempfile.mkdtemp()), "wheel")
+    W, wv = wheel.fmu, wheel.ref
     W.setupExperiment(startTime=0.0)
     W.enterInitializationMode()
     W.setReal([wv["v0"]], [50.0])
@@ -48,7 +50,7 @@ def wheel_through_fmpy() -> tuple:
     W.exitInitializationMode()
     ins, outs = [wv["p_brake"], wv["y_piston"], wv["v_piston"]], [wv[n] for n in master.WHEEL_OUTPUTS]
 
-    def steps(do_step):
+    def steps(do_step: bool) -> None:
         for k in range(STEPS):
             W.setReal(ins, [8e6, 1.3e-3, 0.0])
             if do_step:
@@ -60,14 +62,15 @@ def wheel_through_fmpy() -> tuple:
 
 def valve_calls() -> float:
     """setReal of 3 and getReal of 15 variables on the compiled valve FMU."""
-    V, vv, _ = master.instantiate(master.VALVE_FMU, "valve")
+    valve = master.Slave(master.VALVE_FMU, "valve")
+    V, vv = valve.fmu, valve.ref
     V.setupExperiment(startTime=0.0)
     V.enterInitializationMode()
     V.exitInitializationMode()
     ins = [vv["current"], vv["F_load"], vv["p_supply"]]
     outs = [v for n, v in vv.items() if n.startswith(("p_", "x_", "Q_", "y_", "v_", "theta"))][:15]
 
-    def calls():
+    def calls() -> None:
         for _ in range(STEPS):
             V.setReal(ins, [0.02, 500.0, 15e6])
             V.getReal(outs)
@@ -75,7 +78,7 @@ def valve_calls() -> float:
     return best(calls)
 
 
-def main():
+def main() -> None:
     here = os.path.join(os.path.dirname(os.path.abspath(__file__)), "Wheel.py")
     print(f"Wheel.do_step in Python: {python_do_step(here):.1f} us")
     if len(sys.argv) > 1:

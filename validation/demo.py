@@ -14,6 +14,7 @@ import numpy as np
 from fmpy import simulate_fmu
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from fmpy_inputs import input_signal  # noqa: E402
 from metrics import step_figures, turning_points  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -21,23 +22,19 @@ REPO = os.path.dirname(HERE)
 VALVES = {1: "TSBPSV", 2: "prototype"}
 
 
-def signal(points):
-    rows = [(t, i, 15e6, 0.0) for t, i in points]
-    return np.array(rows, dtype=[(n, np.float64) for n in ("time", "current", "p_supply", "F_load")])
+# (t, current) corners, a repeated time being a step; the other inputs at their start values.
+RAMP = [(0.0, 0.0), (1.5, 0.04), (3.0, 0.04), (4.5, 0.0), (5.0, 0.0)]
 
 
-def step(amplitude, t_end=3.0):
-    return signal([(0.0, 0.0), (0.2, 0.0), (0.2, amplitude), (t_end, amplitude)])
+def step(amplitude: float, t_end: float = 3.0) -> list[tuple[float, float]]:
+    return [(0.0, 0.0), (0.2, 0.0), (0.2, amplitude), (t_end, amplitude)]
 
 
-RAMP = signal([(0.0, 0.0), (1.5, 0.04), (3.0, 0.04), (4.5, 0.0), (5.0, 0.0)])
-
-
-def simulate(fmu, inp, valve, stop_time):
+def simulate(fmu: str, corners: list[tuple[float, float]], valve: int, stop_time: float) -> np.ndarray:
     return simulate_fmu(
         fmu,
         fmi_type="CoSimulation",
-        input=inp,
+        input=input_signal(fmu, corners),
         start_values={"valve": valve},
         output=["current", "p_brake", "p_return", "p_pilot", "x_spool", "Q_brake"],
         stop_time=stop_time,
@@ -45,19 +42,20 @@ def simulate(fmu, inp, valve, stop_time):
     )
 
 
-def main():
+def main() -> None:
     fmu = sys.argv[1] if len(sys.argv) > 1 else os.path.join(REPO, "target", "fmu", "BrakePressureServoValve.fmu")
     results = {}
     print(f"FMU: {fmu}\n")
-    print("| experiment | valve | steady pb [MPa] | overshoot | rise 10-90 % [ms] | peak time [ms] | settling 2 % [ms] |")
+    print("| experiment | valve | steady pb [MPa] | overshoot | rise 10-90 % [ms] | peak time [ms] "
+          "| settling 2 % [ms] |")
     print("|---|---|---:|---:|---:|---:|---:|")
     for amplitude in (0.02, 0.04):
         for valve, name in VALVES.items():
             r = simulate(fmu, step(amplitude), valve, 3.0)
             results[(amplitude, valve)] = r
             f = step_figures(r["time"], r["p_brake"], 0.2)
-            print(f"| {amplitude * 1e3:.0f} mA step | {name} | {f['steady'] / 1e6:.3f} | {f['overshoot'] * 100:.1f} % | "
-                  f"{f['rise_time'] * 1e3:.1f} | {f['peak_time'] * 1e3:.1f} | {f['settling_time'] * 1e3:.0f} |")
+            print(f"| {amplitude * 1e3:.0f} mA step | {name} | {f['steady'] / 1e6:.3f} | {f['overshoot'] * 100:.1f} % "
+                  f"| {f['rise_time'] * 1e3:.1f} | {f['peak_time'] * 1e3:.1f} | {f['settling_time'] * 1e3:.0f} |")
     print()
     print("| 40 mA ramp | valve | peak pb [MPa] | turning points rising / falling (> 0.2 % of range) |")
     print("|---|---|---:|---|")
@@ -72,7 +70,7 @@ def main():
     plot(results)
 
 
-def plot(results):
+def plot(results: dict) -> None:
     try:
         import matplotlib
 
@@ -84,7 +82,8 @@ def plot(results):
     out = os.path.join(HERE, "figures")
     os.makedirs(out, exist_ok=True)
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
-    for ax, key, title in ((axes[0], 0.02, "20 mA step"), (axes[1], 0.04, "40 mA step"), (axes[2], "ramp", "40 mA ramp")):
+    panels = ((0.02, "20 mA step"), (0.04, "40 mA step"), ("ramp", "40 mA ramp"))
+    for ax, (key, title) in zip(axes, panels, strict=True):
         for valve, name in VALVES.items():
             r = results[(key, valve)]
             ax.plot(r["time"], r["p_brake"] / 1e6, label=name)

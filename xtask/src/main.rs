@@ -3,8 +3,9 @@
 //! - `cargo xtask fmu`: builds the release shared library and packages
 //!   `target/fmu/BrakePressureServoValve.fmu` (deterministic: same sources, same bytes).
 //! - `cargo xtask test`: checks the formatting (`cargo fmt --check`), sets up the Python
-//!   environment if needed, runs clippy (`--workspace --all-targets -- -D warnings`), builds the FMU (and the prototype-default FMU of `compat`), runs
-//!   the Rust tests and the Python (fmpy) tests; fails if any fails.
+//!   environment if needed, lints the Python (`ruff check`, ruff.toml), runs clippy
+//!   (`--workspace --all-targets -- -D warnings`), builds the FMU (and the prototype-default FMU
+//!   of `compat`), runs the Rust tests and the Python (fmpy) tests; fails if any fails.
 //! - `cargo xtask validate`: builds the FMU and runs the validation through it with fmpy
 //!   (`validation/validate.py`, and `validation/model_exchange.py` for
 //!   `validation/INTERFACES.md`): regenerates `validation/REPORT.md`, `validation/figures/` and
@@ -49,6 +50,7 @@ const PYTHON_PACKAGES: &[(&str, &str)] = &[
     ("scipy", "scipy"),
     ("matplotlib", "matplotlib"),
     ("pythonfmu", "pythonfmu"),
+    ("ruff", "ruff"),
     ("dask", "dask"),
     ("distributed", "distributed"),
     ("pandas", "pandas"),
@@ -393,6 +395,16 @@ fn check_format() -> Result<()> {
     }
 }
 
+/// `ruff check` over the repository's Python (ruff.toml): an error when it finds anything.
+fn check_python(venv: &Venv) -> Result<()> {
+    let status = Command::new(&venv.python).args(["-m", "ruff", "check", "--quiet", "."]).current_dir(repo()).status();
+    match status {
+        Ok(s) if s.success() => Ok(()),
+        Ok(_) => Err("ruff check found problems in the Python (listed above; ruff.toml)".into()),
+        Err(e) => Err(format!("cannot run ruff: {e}")),
+    }
+}
+
 /// `cargo clippy --workspace --all-targets -- -D warnings` (release profile, whose build the
 /// tests reuse); skipped with a message where clippy is not installed.
 fn check_lints(env: &[(String, String)]) -> Result<()> {
@@ -412,6 +424,7 @@ fn check_lints(env: &[(String, String)]) -> Result<()> {
 fn test() -> Result<()> {
     check_format()?;
     let venv = venv()?;
+    check_python(&venv)?;
     let mut env = venv.bindgen_env()?;
     check_lints(&env)?;
     let fmu = build_fmu_with(&env)?;
