@@ -197,9 +197,10 @@ counters come from the SUNDIALS library fmpy loads; its right-hand sides for the
 fmpy's Python loop included.
 
 {markdown(rows)}
-What the importer's solver pays: CVode takes about {step["me_steps"]} steps for the 40 mA step
-where the FMU's own Radau IIA takes about 1.2 thousand per 3 s (validation/BENCHMARKS.md), and
-it keeps a step of about 4e-5 s even at steady state. BDF of order 3 to 5 is not A-stable: the
+What the importer's solver pays: CVode takes {step["me_steps"]} steps for the 40 mA step over
+1.5 s, where the FMU's own Radau IIA takes 1402 accepted and 143 rejected steps for the same
+step over 3 s (validation/BENCHMARKS.md), and CVode keeps a step of about 4e-5 s even at steady
+state. BDF of order 3 to 5 is not A-stable: the
 lightly damped fast modes of the lines and the relief valve lie close to the imaginary axis,
 where those orders are unstable for larger steps, so CVode's error and stability control holds
 the step down. Limited to order 2 (A-stable; `CVodeSetMaxOrd`), the same run takes

@@ -658,6 +658,10 @@ and the reference data in `validation/reference/`.
   pressure 0.6 MPa, load 10⁶ N/m and 50 N·s/m; both valves (`valve` = 1 TSBPSV, 2 prototype).
 - Every figure comes from the FMU at its default `solver.rtol` = 1e-6 and its start values (one
   parameter set for every experiment).
+- Interface: co-simulation, the FMU's own Radau IIA integrating between 1 ms communication
+  points. The same FMU as Model Exchange, integrated by fmpy's CVode, reproduces the step and
+  ramp experiments to a fraction of a per mille of the pressure range: `validation/INTERFACES.md`
+  (`validation/model_exchange.py`) has the comparison, what CVode pays, and when to use which.
 
 ## Summary
 
