@@ -1,6 +1,7 @@
 //! Generates the FMU's interface from its one source (`modelDescription/`) into `OUT_DIR`
 //! with the `bpsv-generator` crate (`generator/`): `variables.rs`, `modelDescription.xml`
-//! and `index.html`. A malformed source fails the build with a message naming the line.
+//! (FMI 2.0), `modelDescription3.xml` (FMI 3.0) and `index.html`. A malformed source fails
+//! the build with a message naming the line.
 
 use std::path::{Path, PathBuf};
 
@@ -17,6 +18,7 @@ fn main() {
     let valve = std::env::var(VALVE_DEFAULT).ok();
     let generated = generate(&text, valve.as_deref()).unwrap_or_else(|e| fail(&e));
     write(&out.join("modelDescription.xml"), &generated.model_description);
+    write(&out.join("modelDescription3.xml"), &generated.model_description3);
     write(&out.join("index.html"), &generated.documentation);
     write(&out.join("variables.rs"), &generated.rust_code);
 }

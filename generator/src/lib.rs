@@ -5,6 +5,7 @@
 //!   enumerations, value references, the variable table, accessors by value reference, the
 //!   state table, `GUID`, `MODEL_DESCRIPTION_XML`, `DOCUMENTATION_HTML`;
 //! - `modelDescription.xml`: the FMI 2.0 model description;
+//! - `modelDescription3.xml`: the FMI 3.0 model description ([`xml3`], the same binary);
 //! - `index.html`: the FMU's `documentation/index.html`.
 //!
 //! A malformed source (duplicate name, unknown unit, start outside its bounds, parameter
@@ -20,11 +21,13 @@ pub mod parse;
 pub mod rust_code;
 pub mod units;
 pub mod xml;
+pub mod xml3;
 
 use parse::*;
 use rust_code::*;
 use units::*;
 use xml::*;
+use xml3::*;
 
 /// Path of the source, relative to the FMU crate (for messages).
 pub const SOURCE: &str = "modelDescription/BrakePressureServoValve.xml";
@@ -43,6 +46,8 @@ pub struct Generated {
     pub guid: String,
     /// The FMI 2.0 `modelDescription.xml`.
     pub model_description: String,
+    /// The FMI 3.0 `modelDescription.xml`.
+    pub model_description3: String,
     /// The FMU's `documentation/index.html`.
     pub documentation: String,
     /// `variables.rs`, included by the FMU's `src/interface.rs`.
@@ -59,6 +64,7 @@ pub fn generate(text: &str, valve_default: Option<&str>) -> Result<Generated, St
     let guid = guid(&model);
     Ok(Generated {
         model_description: model_description(&model, &guid),
+        model_description3: model_description3(&model, &guid),
         documentation: documentation(&model, &guid),
         rust_code: rust_code(&model, &guid)?,
         guid,

@@ -160,6 +160,13 @@ fn header(r: &mut String, model: &Model, guid: &str) {
          pub const GUID: &str = {};\n\
          /// The FMI 2.0 `modelDescription.xml`.\n\
          pub const MODEL_DESCRIPTION_XML: &str = include_str!(concat!(env!(\"OUT_DIR\"), \"/modelDescription.xml\"));\n\
+         /// The FMI 3.0 `modelDescription.xml` (generator/src/xml3.rs).\n\
+         pub const MODEL_DESCRIPTION_XML_FMI3: &str = include_str!(concat!(env!(\"OUT_DIR\"), \"/modelDescription3.xml\"));\n\
+         /// FMI 3.0: the value reference of the independent variable `time`.\n\
+         pub const TIME_VR: u32 = {};\n\
+         /// FMI 3.0: the state arrays and their derivatives, as (value reference of the first\n\
+         /// element, number of elements); an FMI 3.0 array stands for those FMI 2.0 variables.\n\
+         pub const FMI3_ARRAYS: &[(u32, usize)] = &{:?};\n\
          /// The FMU's `documentation/index.html`.\n\
          pub const DOCUMENTATION_HTML: &str = include_str!(concat!(env!(\"OUT_DIR\"), \"/index.html\"));\n\
          /// DefaultExperiment: start time [s].\n\
@@ -173,6 +180,8 @@ fn header(r: &mut String, model: &Model, guid: &str) {
         rust_str(&model.identifier),
         rust_str(&model.name),
         rust_str(guid),
+        time_vr(model),
+        fmi3_arrays(model),
         rust_f64(e.start),
         rust_f64(e.stop),
         rust_f64(e.tolerance),

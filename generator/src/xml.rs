@@ -110,7 +110,7 @@ fn header(x: &mut String, model: &Model, guid: &str) {
 }
 
 /// `<UnitDefinitions>`: every unit used, with its display units.
-fn unit_definitions(x: &mut String, model: &Model) {
+pub(crate) fn unit_definitions(x: &mut String, model: &Model) {
     x.push_str("  <UnitDefinitions>\n");
     for (name, (dims, displays)) in &model.units {
         let _ = write!(x, "    <Unit name=\"{}\">\n      <BaseUnit", esc(name));

@@ -1,7 +1,8 @@
 //! Build tasks.
 //!
-//! - `cargo xtask fmu`: builds the release shared library and packages
-//!   `target/fmu/BrakePressureServoValve.fmu` (deterministic: same sources, same bytes).
+//! - `cargo xtask fmu`: builds the release shared library and packages it twice
+//!   (deterministic: same sources, same bytes): `target/fmu/BrakePressureServoValve.fmu`
+//!   (FMI 2.0) and `target/fmu/fmi3/BrakePressureServoValve.fmu` (FMI 3.0).
 //! - `cargo xtask test`: checks the formatting (`cargo fmt --check`), sets up the Python
 //!   environment if needed, runs clippy (`--workspace --all-targets -- -D warnings`), builds the FMU (and the prototype-default FMU of `compat`), runs
 //!   the Rust tests and the Python (fmpy) tests; fails if any fails.
@@ -320,14 +321,27 @@ fn build_fmu_to(env: &[(String, String)], fmu: PathBuf) -> Result<PathBuf> {
         let p = out_dir.join(name);
         std::fs::read(&p).map_err(|e| format!("{}: {e}", p.display()))
     };
-    let mut entries = vec![
-        (format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), binary, 0o755),
-        ("documentation/index.html".to_string(), read("index.html")?, 0o644),
-        ("modelDescription.xml".to_string(), read("modelDescription.xml")?, 0o644),
-    ];
-    entries.sort_by(|a, b| a.0.cmp(&b.0));
-    write_zip(&fmu, &entries)?;
+    // One binary, two FMUs: FMI 2.0 and, beside it in fmi3/, FMI 3.0 (the platform folder
+    // named as each standard names it).
+    let fmi3 = fmi3_path(&fmu)?;
+    for (path, platform, description) in
+        [(&fmu, "linux64", "modelDescription.xml"), (&fmi3, "x86_64-linux", "modelDescription3.xml")]
+    {
+        let mut entries = vec![
+            (format!("binaries/{platform}/{MODEL_IDENTIFIER}.so"), binary.clone(), 0o755),
+            ("documentation/index.html".to_string(), read("index.html")?, 0o644),
+            ("modelDescription.xml".to_string(), read(description)?, 0o644),
+        ];
+        entries.sort_by(|a, b| a.0.cmp(&b.0));
+        write_zip(path, &entries)?;
+    }
     Ok(fmu)
+}
+
+/// The FMI 3.0 FMU beside the FMI 2.0 one `fmu`: `fmi3/` in its directory.
+fn fmi3_path(fmu: &Path) -> Result<PathBuf> {
+    let dir = fmu.parent().ok_or("no FMU directory")?;
+    Ok(dir.join("fmi3").join(fmu.file_name().ok_or("no FMU file name")?))
 }
 
 /// The `DT_NEEDED` entries of an ELF shared library: the libraries it needs at load time
@@ -415,10 +429,11 @@ fn test() -> Result<()> {
     let mut env = venv.bindgen_env()?;
     check_lints(&env)?;
     let fmu = build_fmu_with(&env)?;
-    println!("xtask: FMU {}", fmu.display());
+    println!("xtask: FMU {} (FMI 3.0: {})", fmu.display(), fmi3_path(&fmu)?.display());
     let prototype = build_prototype_fmu(&env)?;
     println!("xtask: FMU with the prototype as default valve {}", prototype.display());
     env.push(("BPSV_FMU".into(), fmu.display().to_string()));
+    env.push(("BPSV_FMU3".into(), fmi3_path(&fmu)?.display().to_string()));
     env.push(("BPSV_FMU_PROTOTYPE".into(), prototype.display().to_string()));
 
     // One profile for the FMU and the tests: the release build above is reused.
