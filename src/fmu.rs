@@ -1,14 +1,21 @@
 //! The valve as an FMU: what the generic FMI layer needs to know of it, all from the
 //! tables `build.rs` generates from the model description ([`crate::interface`]), and the
-//! shared library's FMI 2.0 symbols for co-simulation and Model Exchange.
+//! shared library's FMI 2.0 and FMI 3.0 symbols for co-simulation and Model Exchange.
 
 use crate::fmi::exported::{Exported, ExposedState, ParameterTable};
 use crate::fmi::variable::{BaseType, VariableInfo};
 use crate::fmi::OdeFmu;
+use crate::fmi3::Fmi3Model;
 use crate::interface::{self, vr, Inputs, Outputs, Parameters, STATES};
 use crate::model::Valve;
 
 crate::export_fmi2!(OdeFmu<Valve>);
+crate::export_fmi3!(OdeFmu<Valve>);
+
+impl Fmi3Model for OdeFmu<Valve> {
+    const TIME_VR: u32 = interface::TIME_VR;
+    const ARRAYS: &'static [(u32, usize)] = interface::FMI3_ARRAYS;
+}
 
 impl Exported for Valve {
     const MODEL_IDENTIFIER: &'static str = interface::MODEL_IDENTIFIER;

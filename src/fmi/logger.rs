@@ -1,7 +1,8 @@
 //! Messages to the importer's logger callback.
 //!
-//! The callback is printf-like: the message always goes as the argument of a `"%s"`
-//! format, never as the format itself, so a '%' in a message arrives intact.
+//! FMI 2.0's callback is printf-like: the message always goes as the argument of a `"%s"`
+//! format, never as the format itself, so a '%' in a message arrives intact. FMI 3.0's
+//! takes the message as it is.
 //! Messages of calls that fail (fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal) always go
 //! out; informative ones (`logEvents`, `logCalls`) only when fmi2SetDebugLogging (or
 //! fmi2Instantiate's `loggingOn`) enabled them.
@@ -75,11 +76,19 @@ const ALL_BITS: u8 = (1 << Category::ALL.len()) - 1;
 /// The importer's logger for one instance.
 #[derive(Debug, Clone)]
 pub struct Logger {
-    callback: sys::fmi2CallbackLogger,
+    callback: Callback,
     environment: sys::fmi2ComponentEnvironment,
     instance_name: CString,
     /// Categories fmi2SetDebugLogging switched on.
     enabled: u8,
+}
+
+/// The callback as each standard declares it: FMI 2.0's is printf-like and takes the
+/// instance name, FMI 3.0's takes the message as it is.
+#[derive(Debug, Clone, Copy)]
+enum Callback {
+    Fmi2(sys::fmi2CallbackLogger),
+    Fmi3(fmi_sys::fmi3::fmi3LogMessageCallback),
 }
 
 // SAFETY: the environment pointer is only handed back to the importer's own callback; an
@@ -96,10 +105,28 @@ impl Logger {
         logging_on: bool,
     ) -> Logger {
         Logger {
-            callback,
+            callback: Callback::Fmi2(callback),
             environment,
             instance_name: c_string(instance_name),
             enabled: if logging_on { ALL_BITS } else { 0 },
+        }
+    }
+
+    /// A logger for an FMI 3.0 instance: `logMessage` with `instanceEnvironment`.
+    pub fn fmi3(
+        callback: fmi_sys::fmi3::fmi3LogMessageCallback,
+        environment: fmi_sys::fmi3::fmi3InstanceEnvironment,
+        instance_name: &str,
+        logging_on: bool,
+    ) -> Logger {
+        Logger { callback: Callback::Fmi3(callback), ..Logger::new(None, environment, instance_name, logging_on) }
+    }
+
+    /// Whether the importer gave a callback at all.
+    pub fn has_callback(&self) -> bool {
+        match self.callback {
+            Callback::Fmi2(c) => c.is_some(),
+            Callback::Fmi3(c) => c.is_some(),
         }
     }
 
@@ -137,20 +164,26 @@ impl Logger {
         if !self.is_enabled(category) {
             return;
         }
-        let Some(callback) = self.callback else { return };
         let category = c_string(category.name());
         let message = c_string(message);
         // SAFETY: the importer guarantees the callback is valid for the instance's life;
         // every string is NUL-terminated and outlives the call.
-        unsafe {
-            callback(
-                self.environment,
-                self.instance_name.as_ptr(),
-                status,
-                category.as_ptr(),
-                c"%s".as_ptr() as *const c_char,
-                message.as_ptr(),
-            );
+        match self.callback {
+            Callback::Fmi2(Some(callback)) => unsafe {
+                callback(
+                    self.environment,
+                    self.instance_name.as_ptr(),
+                    status,
+                    category.as_ptr(),
+                    c"%s".as_ptr() as *const c_char,
+                    message.as_ptr(),
+                );
+            },
+            // The status codes of both standards are the same numbers (OK 0 ... Fatal 4).
+            Callback::Fmi3(Some(callback)) => unsafe {
+                callback(self.environment, status, category.as_ptr(), message.as_ptr());
+            },
+            _ => {}
         }
     }
 }
