@@ -313,7 +313,10 @@ code {{ font-family: monospace; }}
 <body>
 <h1>{name}</h1>
 <p>{description}</p>
-<p>FMI 2.0 Co-Simulation and Model Exchange, model identifier <code>{id}</code>, version {version}, GUID <code>{guid}</code>.</p>
+<p>FMI 2.0 Co-Simulation and Model Exchange, model identifier <code>{id}</code>, version {version}, GUID <code>{guid}</code>.
+The same binary is packaged as an FMI 3.0 FMU (Co-Simulation and Model Exchange, instantiation token the GUID), whose
+model description gives the line states as arrays (<code>brake_line.p</code>, ...) and the types as FMI 3.0 has them
+(Float64, Int32, Enumerations through <code>fmi3GetInt64</code>); function names below are FMI 2.0's.</p>
 <p>Co-simulation: the FMU integrates its equations internally with an error-controlled stiff integrator
 (relative tolerance <code>solver.rtol</code>) to exactly the end of each communication step.
 A tolerance defined in <code>fmi2SetupExperiment</code> sets <code>solver.rtol</code>, unless the
