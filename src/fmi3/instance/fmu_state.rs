@@ -71,13 +71,14 @@ impl<M: Fmi3Model> Snapshot<M> {
             .ok_or_else(|| format!("serialized state has no valid instance state ({bit})"))?;
         let model = M::decode(r.bytes()?)?;
         r.finish()?;
-        let consistent = match (state, model.interface()) {
-            (State::Instantiated | State::InitializationMode, None) => true,
-            (State::StepMode | State::StepDiscarded, Some(Interface::CoSimulation)) => true,
-            (State::EventMode | State::ContinuousTimeMode, Some(Interface::ModelExchange)) => true,
-            (State::Terminated, Some(_)) | (State::Error, _) => true,
-            _ => false,
-        };
+        let consistent = matches!(
+            (state, model.interface()),
+            (State::Instantiated | State::InitializationMode, None)
+                | (State::StepMode | State::StepDiscarded, Some(Interface::CoSimulation))
+                | (State::EventMode | State::ContinuousTimeMode, Some(Interface::ModelExchange))
+                | (State::Terminated, Some(_))
+                | (State::Error, _)
+        );
         if !consistent {
             let phase =
                 model.interface().map_or("not initialized".to_string(), |i| format!("initialized for {}", i.name()));
