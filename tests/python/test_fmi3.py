@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi3 import FMU3Model, FMU3Slave
+from fmpy.fmi3 import _FMU3, FMU3Model, FMU3Slave
 from fmpy.validation import validate_fmu
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
@@ -65,6 +65,18 @@ def test_capability_flags_are_only_what_is_provided():
         true = {k for k, v in flags.items() if v == "true"}
         assert true <= set(provided) | {"canHandleVariableCommunicationStepSize"}, f"{interface}: {true}"
     assert root.find("CoSimulation").get("hasEventMode") == "false"
+
+
+def test_the_binary_exports_every_function_of_the_fmi3_header(unzipped):
+    """The functions fmpy binds (one per declaration of fmi3Functions.h) are all there, beside
+    the FMI 2.0 ones, in the FMI 3.0 platform folder."""
+    header = [name for name in dir(_FMU3) if name.startswith("fmi3")]
+    assert len(header) == 75
+    library = ctypes.CDLL(os.path.join(unzipped, "binaries", "x86_64-linux", "BrakePressureServoValve.so"))
+    assert [name for name in header if not hasattr(library, name)] == []
+    assert hasattr(library, "fmi2DoStep"), "one library for both standards"
+    library.fmi3GetVersion.restype = ctypes.c_char_p
+    assert library.fmi3GetVersion() == b"3.0"
 
 
 def test_types_units_and_arrays_as_fmi3_has_them(md):
