@@ -2,7 +2,7 @@
 //! library (the same code the packaged FMU's binary exports), their log, and the states of
 //! the FMI 3.0 state machine an instance can be driven into.
 
-#![allow(dead_code)]
+#![allow(dead_code, unused_imports)]
 
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::ptr::{null, null_mut};
