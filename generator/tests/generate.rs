@@ -23,6 +23,7 @@ fn the_fmus_source_generates_the_golden_files() {
     let golden = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests").join("golden");
     for (name, text) in [
         ("modelDescription.xml", &g.model_description),
+        ("modelDescription3.xml", &g.model_description3),
         ("index.html", &g.documentation),
         ("variables.rs", &g.rust_code),
     ] {

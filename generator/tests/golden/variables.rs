@@ -10,6 +10,13 @@ pub const MODEL_NAME: &str = "BrakePressureServoValve";
 pub const GUID: &str = "{3576cee4-99d8-cca8-52ed-c20e093c4477}";
 /// The FMI 2.0 `modelDescription.xml`.
 pub const MODEL_DESCRIPTION_XML: &str = include_str!(concat!(env!("OUT_DIR"), "/modelDescription.xml"));
+/// The FMI 3.0 `modelDescription.xml` (generator/src/xml3.rs).
+pub const MODEL_DESCRIPTION_XML_FMI3: &str = include_str!(concat!(env!("OUT_DIR"), "/modelDescription3.xml"));
+/// FMI 3.0: the value reference of the independent variable `time`.
+pub const TIME_VR: u32 = 245;
+/// FMI 3.0: the state arrays and their derivatives, as (value reference of the first
+/// element, number of elements); an FMI 3.0 array stands for those FMI 2.0 variables.
+pub const FMI3_ARRAYS: &[(u32, usize)] = &[(103, 17), (120, 16), (136, 17), (153, 16), (179, 17), (196, 16), (212, 17), (229, 16)];
 /// The FMU's `documentation/index.html`.
 pub const DOCUMENTATION_HTML: &str = include_str!(concat!(env!("OUT_DIR"), "/index.html"));
 /// DefaultExperiment: start time [s].
