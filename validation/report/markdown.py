@@ -662,6 +662,10 @@ and the reference data in `validation/reference/`.
   points. The same FMU as Model Exchange, integrated by fmpy's CVode, reproduces the step and
   ramp experiments to a fraction of a per mille of the pressure range: `validation/INTERFACES.md`
   (`validation/model_exchange.py`) has the comparison, what CVode pays, and when to use which.
+- FMI version: the FMI 2.0 FMU. The FMI 3.0 FMU built from the same source and binary
+  (`target/fmu/fmi3/BrakePressureServoValve.fmu`) gives every experiment here bit for bit in
+  its co-simulation (tested on the 20 and 40 mA steps and the 40 mA ramp for both valves,
+  `tests/python/test_fmi3.py`), so the figures hold for both.
 
 ## Summary
 
