@@ -11,6 +11,11 @@
 //! the case has a reference trajectory. Both integrators get the system's analytic Jacobian when it has one
 //! and finite differences otherwise (diffsol through Jacobian-vector products
 //! formed from the same dense Jacobian).
+//!
+//! The module [`fmu`] holds the parts of the `fmu_bench` binary (the packaged FMU through
+//! its C ABI).
+
+pub mod fmu;
 
 use std::cell::{Cell, RefCell};
 use std::time::{Duration, Instant};
