@@ -12,9 +12,11 @@
 //! and finite differences otherwise (diffsol through Jacobian-vector products
 //! formed from the same dense Jacobian).
 //!
-//! The module [`fmu`] holds the parts of the `fmu_bench` binary (the packaged FMU through
-//! its C ABI).
+//! The modules [`fmu`] and [`explicit`] hold the parts of the `fmu_bench` (the packaged
+//! FMU through its C ABI) and `explicit_bench` (fixed-step explicit integrators against
+//! Radau5) binaries.
 
+pub mod explicit;
 pub mod fmu;
 
 use std::cell::{Cell, RefCell};

@@ -10,6 +10,7 @@ use brake_pressure_servo_valve::solver::Statistics;
 
 use super::abi::{Api, Inst};
 
+/// A benchmark problem from the equilibrium at 0 mA (15 MPa supply, no load).
 #[derive(Clone, Copy)]
 pub enum Problem {
     /// 0 -> 40 mA at t = 0, to 3 s, in `n` equal doSteps.
