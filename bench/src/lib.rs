@@ -11,6 +11,13 @@
 //! the case has a reference trajectory. Both integrators get the system's analytic Jacobian when it has one
 //! and finite differences otherwise (diffsol through Jacobian-vector products
 //! formed from the same dense Jacobian).
+//!
+//! The modules [`fmu`] and [`explicit`] hold the parts of the `fmu_bench` (the packaged
+//! FMU through its C ABI) and `explicit_bench` (fixed-step explicit integrators against
+//! Radau5) binaries.
+
+pub mod explicit;
+pub mod fmu;
 
 use std::cell::{Cell, RefCell};
 use std::time::{Duration, Instant};
