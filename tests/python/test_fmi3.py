@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
+from fmpy.model_description import ModelDescription, ModelVariable
 from fmpy.fmi3 import _FMU3, FMU3Model, FMU3Slave
 from fmpy.validation import validate_fmu
 
@@ -37,11 +38,11 @@ def unzipped():
     return extract(FMU3)
 
 
-def variable(md, name):
+def variable(md: ModelDescription, name: str) -> ModelVariable:
     return next(v for v in md.modelVariables if v.name == name)
 
 
-def vrs(md, *names):
+def vrs(md: ModelDescription, *names: str) -> list[int]:
     return [variable(md, n).valueReference for n in names]
 
 
