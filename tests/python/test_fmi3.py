@@ -16,8 +16,8 @@ import numpy as np
 import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.model_description import ModelDescription, ModelVariable
 from fmpy.fmi3 import _FMU3, FMU3Model, FMU3Slave
+from fmpy.model_description import ModelDescription, ModelVariable
 from fmpy.validation import validate_fmu
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
