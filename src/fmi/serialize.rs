@@ -22,7 +22,7 @@ pub const MAGIC: [u8; 8] = *b"FMI2STAT";
 /// Version of this layout; bump on any change of the framing or of a payload encoding.
 /// Version 4: the Model Exchange payload. Version 5: CRC-32 checksum (was FNV-1a 64),
 /// the integrator's memory declared field by field (`solver::Radau5::encode`).
-pub const FORMAT_VERSION: u32 = 5;
+pub const FORMAT_VERSION: u32 = 6;
 
 /// The frame's checksum: CRC-32, which detects every burst error up to 32 bits.
 pub fn checksum(bytes: &[u8]) -> u32 {
@@ -124,6 +124,6 @@ mod tests {
         old[8..12].copy_from_slice(&4u32.to_le_bytes());
         let message = unframe(&old, GUID).unwrap_err();
         assert!(message.contains("version 4 (written by an older build of this FMU)"), "{message}");
-        assert!(message.contains("reads version 5 only"), "{message}");
+        assert!(message.contains(&format!("reads version {FORMAT_VERSION} only")), "{message}");
     }
 }

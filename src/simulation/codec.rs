@@ -1,5 +1,5 @@
-//! The simulation's bytes for fmi2SerializeFMUstate: times, inputs, state and the
-//! integrator's memory. The parameters are not part of them: the caller keeps those.
+//! The simulation's bytes for fmi2SerializeFMUstate: the communication point, inputs and
+//! the integrator's memory, which holds the state. The parameters are not part of them: the caller keeps those.
 
 // `!(a >= b)` is meant: NaN times must fail the checks.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -9,11 +9,10 @@ use crate::codec::{Put, Reader};
 use crate::solver::Radau5;
 
 impl<M: Model> Simulation<M> {
-    /// Append the simulation's time, inputs, state and integrator memory as
-    /// bytes; [`Simulation::decode`] with the same parameters restores it bit for
+    /// Append the simulation's communication point, inputs and integrator (which holds the
+    /// state) as bytes; [`Simulation::decode`] with the same parameters restores it bit for
     /// bit. The parameters are not part of it: the caller keeps them.
     pub fn encode(&self, out: &mut Vec<u8>) {
-        out.put_f64(self.t);
         out.put_f64(self.t_out);
         out.put_f64(self.t_inputs);
         out.put_bool(self.inputs_changed);
@@ -22,8 +21,7 @@ impl<M: Model> Simulation<M> {
                 out.put_f64(signals.at(i));
             }
         }
-        out.put_u64(self.x.len() as u64);
-        out.put_f64s(&self.x);
+        out.put_u64(self.x_out.len() as u64);
         out.put_f64s(&self.x_out);
         self.solver.encode(out);
     }
@@ -33,7 +31,6 @@ impl<M: Model> Simulation<M> {
     pub fn decode(bytes: &[u8], params: &M::Params) -> Result<Self, String> {
         let mut r = Reader::new(bytes);
         let mut sim = Self::new(params.clone()).map_err(|e| e.to_string())?;
-        sim.t = r.f64()?;
         sim.t_out = r.f64()?;
         sim.t_inputs = r.f64()?;
         sim.inputs_changed = r.bool()?;
@@ -46,11 +43,10 @@ impl<M: Model> Simulation<M> {
         if n != sim.model.dim() as u64 {
             return Err(format!("state has {n} entries, the model {}", sim.model.dim()));
         }
-        sim.x = r.f64s(sim.model.dim(), "state")?;
         sim.x_out = r.f64s(sim.model.dim(), "state at the communication point")?;
         let mut rest = r.rest();
         let solver = Radau5::decode(&mut rest)?;
-        if solver.dim() != sim.x.len() || solver.options() != sim.solver.options() {
+        if solver.dim() != sim.x_out.len() || solver.options() != sim.solver.options() {
             return Err("integrator memory does not belong to these parameters".into());
         }
         sim.solver = solver;
@@ -58,9 +54,9 @@ impl<M: Model> Simulation<M> {
             return Err(format!("{} bytes left over", rest.len()));
         }
         let (inputs, slopes) = (sim.inputs, sim.slopes);
-        let finite = [sim.t, sim.t_out, sim.t_inputs]
+        let finite = [sim.solver.time(), sim.t_out, sim.t_inputs]
             .iter()
-            .chain(&sim.x)
+            .chain(sim.solver.state())
             .chain(&sim.x_out)
             .copied()
             .chain((0..M::Inputs::LEN).flat_map(|i| [inputs.at(i), slopes.at(i)]))
@@ -68,7 +64,7 @@ impl<M: Model> Simulation<M> {
         if !finite {
             return Err("non-finite time, input or state".into());
         }
-        if !(sim.t >= sim.t_out) {
+        if !(sim.solver.time() >= sim.t_out) {
             return Err("integrator behind the communication point".into());
         }
         Ok(sim)

@@ -53,11 +53,10 @@ use crate::solver::{Options, Radau5, Statistics};
 #[derive(Clone, Debug, PartialEq)]
 pub struct Simulation<M: Model> {
     model: M,
+    /// The integrator, which holds the state (at its own time, `>= t_out`).
     solver: Radau5,
-    /// The integrator's time and state, `t >= t_out`.
-    t: f64,
-    x: Vec<f64>,
-    /// The communication point and the state there.
+    /// The communication point and the solution there (the state, or its dense output
+    /// when the integrator stepped past the point).
     t_out: f64,
     x_out: Vec<f64>,
     /// The inputs were changed at `t_out` (land on the next communication point).
@@ -82,13 +81,10 @@ impl<M: Model> Simulation<M> {
     pub fn from_model(model: M) -> Result<Self, SimError> {
         let solver =
             Radau5::new(model.dim(), solver_options(&model)).map_err(|e| SimError::new(Cause::Solver(e), 0.0))?;
-        let x = vec![0.0; model.dim()];
         Ok(Simulation {
+            x_out: vec![0.0; model.dim()],
             model,
             solver,
-            t: 0.0,
-            x_out: x.clone(),
-            x,
             t_out: 0.0,
             inputs_changed: true,
             inputs: M::Inputs::default(),
@@ -105,35 +101,31 @@ impl<M: Model> Simulation<M> {
     /// Start at `t0` in the equilibrium of `inputs` (held constant before `t0`).
     pub fn initialize(&mut self, t0: f64, inputs: M::Inputs) -> Result<(), SimError> {
         let x = self.model.equilibrium(&inputs).map_err(|e| SimError::new(Cause::Model(e), self.t_out))?;
-        self.restart(t0, &x, inputs);
-        Ok(())
+        self.restart(t0, &x, inputs)
     }
 
     /// Start at `t0` from the state `x` (of this model's layout, as [`state`](Self::state)
     /// gives it) with `inputs` held: a run restarted from a recorded state, with a fresh
     /// integrator.
     pub fn start_from(&mut self, t0: f64, x: &[f64], inputs: M::Inputs) -> Result<(), SimError> {
-        if x.len() != self.x.len() || !t0.is_finite() || !x.iter().all(|v| v.is_finite()) {
-            let what = format!("a state of {} finite entries at a finite time is needed", self.x.len());
+        if x.len() != self.x_out.len() || !t0.is_finite() || !x.iter().all(|v| v.is_finite()) {
+            let what = format!("a state of {} finite entries at a finite time is needed", self.x_out.len());
             return Err(SimError::new(Cause::Argument(what), self.t_out));
         }
-        self.restart(t0, x, inputs);
-        Ok(())
+        self.restart(t0, x, inputs)
     }
 
     /// The state `x` at `t0` with `inputs` held, and a fresh integrator.
-    fn restart(&mut self, t0: f64, x: &[f64], inputs: M::Inputs) {
-        self.x.clear();
-        self.x.extend_from_slice(x);
-        self.x_out.clear();
-        self.x_out.extend_from_slice(x);
-        self.t = t0;
+    fn restart(&mut self, t0: f64, x: &[f64], inputs: M::Inputs) -> Result<(), SimError> {
+        self.solver.reset();
+        self.solver.set_state(t0, x).map_err(|e| SimError::new(Cause::Solver(e), self.t_out))?;
+        self.x_out.copy_from_slice(x);
         self.t_out = t0;
         self.inputs_changed = true;
         self.inputs = inputs;
         self.slopes = M::Inputs::ZERO;
         self.t_inputs = t0;
-        self.solver.reset();
+        Ok(())
     }
 
     /// The model with the inputs as they are set, as the integrator's ODE system.
@@ -202,25 +194,21 @@ impl<M: Model> Simulation<M> {
     /// repeats a step that succeeded, shortened), go on from the
     /// interpolated state with a fresh integrator.
     fn catch_up(&mut self) {
-        if self.t == self.t_out {
+        if self.solver.time() == self.t_out {
             return;
         }
-        let mut ok = false;
-        if let Some(t0) = self.solver.last_step_start().filter(|&t0| t0 < self.t_out) {
-            // The start of the step, into the integrator's own state vector.
-            if self.solver.interpolate(t0, &mut self.x) {
-                let ramp =
-                    InputRamp { model: &self.model, inputs: self.inputs, slopes: self.slopes, t0: self.t_inputs };
-                let mut t = t0;
-                ok = self.solver.advance(&ramp, &mut t, &mut self.x, self.t_out).is_ok() && t == self.t_out;
-            }
-        }
+        let passed = self.solver.last_step_start().is_some_and(|t0| t0 < self.t_out);
+        // The start of the step, as the integrator's state.
+        let ok = passed && self.solver.rewind_to_last_step_start() && {
+            let ramp = InputRamp { model: &self.model, inputs: self.inputs, slopes: self.slopes, t0: self.t_inputs };
+            self.solver.integrate_to(&ramp, self.t_out).is_ok() && self.solver.time() == self.t_out
+        };
         if !ok {
-            self.x.copy_from_slice(&self.x_out);
             self.solver.reset();
+            // The communication point's state is finite and of the solver's dimension.
+            let _ = self.solver.set_state(self.t_out, &self.x_out);
         }
-        self.t = self.t_out;
-        self.x_out.copy_from_slice(&self.x);
+        self.x_out.copy_from_slice(self.solver.state());
     }
 
     /// Advance to exactly `t_end` (see the type's documentation for how the
@@ -238,20 +226,20 @@ impl<M: Model> Simulation<M> {
         let land = self.inputs_changed || self.model.solver_settings().land_on_communication_points;
         let result = if land {
             // Inputs changed at t_out: land on t_end, where they may change again.
-            self.solver.advance(&ramp, &mut self.t, &mut self.x, t_end)
+            self.solver.integrate_to(&ramp, t_end)
         } else {
-            self.solver.advance_past(&ramp, &mut self.t, &mut self.x, t_end)
+            self.solver.integrate_past(&ramp, t_end)
         };
         if let Err(e) = result {
             // The integrator stays at its last accepted step, before t_end.
-            self.t_out = self.t;
-            self.x_out.copy_from_slice(&self.x);
-            return Err(SimError::new(Cause::Solver(e), self.t));
+            self.t_out = self.solver.time();
+            self.x_out.copy_from_slice(self.solver.state());
+            return Err(SimError::new(Cause::Solver(e), self.t_out));
         }
         self.inputs_changed = false;
         self.t_out = t_end;
-        if self.t == t_end {
-            self.x_out.copy_from_slice(&self.x);
+        if self.solver.time() == t_end {
+            self.x_out.copy_from_slice(self.solver.state());
         } else if !self.solver.interpolate(t_end, &mut self.x_out) {
             // Cannot happen: the last step covers t_end.
             let what = "no dense output at the communication point".to_string();

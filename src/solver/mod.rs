@@ -1,9 +1,11 @@
 //! Stiff, error-controlled ODE integration.
 //!
-//! The solver does not own the state: [`OdeSystem`] describes the equations,
-//! the caller keeps `t` and `x`, and the integrator keeps only its own plain-data
-//! memory (step size, Jacobian, LU factors, statistics) so that the whole
-//! simulation can be copied and serialized (fmi2GetFMUstate, fmi2SerializeFMUstate).
+//! [`OdeSystem`] describes the equations; the integrator's plain-data memory (state,
+//! step size, dense output, Jacobian, LU factors, statistics) can be copied and
+//! serialized (fmi2GetFMUstate, fmi2SerializeFMUstate). The state lives in one place:
+//! either the integrator holds it ([`Radau5::set_state`], [`Radau5::integrate_to`],
+//! [`Radau5::state`], as `Simulation` uses it), or a caller that keeps `t` and `x` itself
+//! hands them to [`Radau5::advance`], which integrates from them and writes them back.
 //!
 //! # The method
 //!

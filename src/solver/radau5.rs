@@ -252,6 +252,17 @@ fn landing_step(h_prop: f64, remaining: f64) -> (f64, bool) {
     }
 }
 
+/// `Err` unless `t_end` is a finite time not before `t`.
+fn check_end(t: f64, t_end: f64) -> Result<(), SolverError> {
+    if !t_end.is_finite() {
+        return Err(SolverError::InvalidInput { what: "end time is not finite" });
+    }
+    if t_end < t {
+        return Err(SolverError::InvalidInput { what: "end time before current time" });
+    }
+    Ok(())
+}
+
 fn all_finite(v: &[f64]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
@@ -409,11 +420,22 @@ impl Radau5 {
             && x.iter().zip(&self.mem.x).all(|(a, b)| a.to_bits() == b.to_bits());
         if !same {
             self.mem.x.copy_from_slice(x);
-            self.mem.t = t;
-            self.ctl.point = Cached::State;
-            self.ctl.linearization = self.ctl.linearization.aged();
-            self.ctl.dense_output = None;
+            self.moved_to(t);
         }
+        self.ensure_rhs(sys, t)
+    }
+
+    /// The state at the point is new (set, or rewound), at time `t`: what belonged to the
+    /// old one is stale or old.
+    fn moved_to(&mut self, t: f64) {
+        self.mem.t = t;
+        self.ctl.point = Cached::State;
+        self.ctl.linearization = self.ctl.linearization.aged();
+        self.ctl.dense_output = None;
+    }
+
+    /// `f(t, x)` at the point, evaluated unless it is known.
+    fn ensure_rhs<S: OdeSystem + ?Sized>(&mut self, sys: &S, t: f64) -> Result<(), SolverError> {
         if self.ctl.point != Cached::StateAndRhs {
             sys.rhs(t, &self.mem.x, &mut self.mem.f);
             self.mem.stats.rhs_evaluations += 1;
@@ -478,6 +500,93 @@ impl Radau5 {
         self.integrate(sys, t, x, t_end, false)
     }
 
+    // --- the state owned by the integrator ----------------------------------------------
+    //
+    // A caller that keeps no copy of its own (`Simulation`) lets the integrator hold the
+    // state: it sets it once (`set_state`), integrates it (`integrate_to`,
+    // `integrate_past`) and reads it (`time`, `state`); the state then lives in one place.
+    // `advance` and `advance_past` are the same integration for callers that keep `t` and
+    // `x` themselves: they are compared with the integrator's point and copied back.
+
+    /// Time of the integrator's state.
+    pub fn time(&self) -> f64 {
+        self.mem.t
+    }
+
+    /// The integrator's state, at [`time`](Self::time).
+    pub fn state(&self) -> &[f64] {
+        &self.mem.x
+    }
+
+    /// Set the state: `x` (finite, of the solver's dimension) at `t` (finite). The
+    /// right-hand side there, and what the Jacobian and the dense output knew, are stale;
+    /// the step-size memory stays (see [`reset`](Self::reset) for a cold restart).
+    pub fn set_state(&mut self, t: f64, x: &[f64]) -> Result<(), SolverError> {
+        if x.len() != self.n {
+            return Err(SolverError::InvalidInput { what: "state length differs from the solver's dimension" });
+        }
+        if !t.is_finite() {
+            return Err(SolverError::InvalidInput { what: "time is not finite" });
+        }
+        if !all_finite(x) {
+            return Err(SolverError::NonFinite { t });
+        }
+        self.mem.x.copy_from_slice(x);
+        self.moved_to(t);
+        Ok(())
+    }
+
+    /// Set the state back to the start of the last accepted step, from its dense output
+    /// (as [`interpolate`](Self::interpolate) gives it there); `false`, and nothing
+    /// changes, if there is no such step.
+    pub fn rewind_to_last_step_start(&mut self) -> bool {
+        let Some(t0) = self.last_step_start() else { return false };
+        let mut start = std::mem::take(&mut self.ws.tmp);
+        let ok = self.interpolate(t0, &mut start);
+        if ok {
+            std::mem::swap(&mut self.mem.x, &mut start);
+            self.moved_to(t0);
+        }
+        self.ws.tmp = start;
+        ok
+    }
+
+    /// Integrate the integrator's state to exactly `t_end`, as [`advance`](Self::advance)
+    /// does a caller's. On error the state is the last accepted step.
+    pub fn integrate_to<S: OdeSystem + ?Sized>(&mut self, sys: &S, t_end: f64) -> Result<(), SolverError> {
+        self.integrate_owned(sys, t_end, true)
+    }
+
+    /// Integrate the integrator's state until its time is at or past `t_end`, as
+    /// [`advance_past`](Self::advance_past) does a caller's; `t_end` at or before the
+    /// state's time is a no-op.
+    pub fn integrate_past<S: OdeSystem + ?Sized>(&mut self, sys: &S, t_end: f64) -> Result<(), SolverError> {
+        if t_end.is_finite() && t_end <= self.mem.t {
+            return Ok(());
+        }
+        self.integrate_owned(sys, t_end, false)
+    }
+
+    fn integrate_owned<S: OdeSystem + ?Sized>(&mut self, sys: &S, t_end: f64, land: bool) -> Result<(), SolverError> {
+        if sys.dim() != self.n {
+            return Err(SolverError::InvalidInput { what: "system dimension differs from the solver's" });
+        }
+        check_end(self.mem.t, t_end)?;
+        if t_end == self.mem.t {
+            return Ok(());
+        }
+        if self.n == 0 {
+            self.mem.t = t_end;
+            return Ok(());
+        }
+        if self.ctl.point == Cached::Nothing {
+            // After `reset` the state is kept, what was known about it is not.
+            self.moved_to(self.mem.t);
+        }
+        self.ensure_rhs(sys, self.mem.t)?;
+        self.steps_to(sys, t_end, land)
+    }
+
     /// Start of the last accepted step (the interval `interpolate` covers is
     /// from here to the current point), if there is one.
     pub fn last_step_start(&self) -> Option<f64> {
@@ -498,12 +607,7 @@ impl Radau5 {
         land: bool,
     ) -> Result<(), SolverError> {
         self.check_args(sys, *t, x)?;
-        if !t_end.is_finite() {
-            return Err(SolverError::InvalidInput { what: "end time is not finite" });
-        }
-        if t_end < *t {
-            return Err(SolverError::InvalidInput { what: "end time before current time" });
-        }
+        check_end(*t, t_end)?;
         if t_end == *t {
             return Ok(());
         }
@@ -512,7 +616,15 @@ impl Radau5 {
             return Ok(());
         }
         self.sync_point(sys, *t, x)?;
+        let result = self.steps_to(sys, t_end, land);
+        // The last accepted step (the point as it was, if none was).
+        x.copy_from_slice(&self.mem.x);
+        *t = if result.is_ok() && land { t_end } else { self.mem.t };
+        result
+    }
 
+    /// Steps from the point to `t_end`: landing on it, or past it.
+    fn steps_to<S: OdeSystem + ?Sized>(&mut self, sys: &S, t_end: f64, land: bool) -> Result<(), SolverError> {
         let mut attempts: u64 = 0;
         let mut consecutive: u32 = 0;
         while self.mem.t < t_end {
@@ -527,22 +639,16 @@ impl Radau5 {
             let h_prop = self.ctl.h.min(self.options.h_max).max(self.smallest_step(remaining));
             let (h, landing) = if !land { (h_prop, false) } else { landing_step(h_prop, remaining) };
             let t_new = if landing { t_end } else { self.mem.t + h };
-            match self.attempt(sys, h, t_new, h_prop, landing)? {
-                Attempt::Accepted => {
-                    consecutive = 0;
-                    x.copy_from_slice(&self.mem.x);
-                    *t = self.mem.t;
+            if let Attempt::Rejected(cause) = self.attempt(sys, h, t_new, h_prop, landing)? {
+                consecutive += 1;
+                let floor = self.smallest_step(remaining);
+                if !(self.ctl.h >= floor && self.ctl.h > 0.0) || consecutive > MAX_CONSECUTIVE_REJECTIONS {
+                    return Err(cause.to_error(self.mem.t, self.ctl.h));
                 }
-                Attempt::Rejected(cause) => {
-                    consecutive += 1;
-                    let floor = self.smallest_step(remaining);
-                    if !(self.ctl.h >= floor && self.ctl.h > 0.0) || consecutive > MAX_CONSECUTIVE_REJECTIONS {
-                        return Err(cause.to_error(self.mem.t, self.ctl.h));
-                    }
-                }
+            } else {
+                consecutive = 0;
             }
         }
-        *t = if land { t_end } else { self.mem.t };
         Ok(())
     }
 
