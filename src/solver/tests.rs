@@ -471,3 +471,41 @@ fn tiny_intervals_and_step_limits() {
     assert!(st.rejected_steps >= 1, "{st:?}");
     assert!(max_rel_err(&x, &sys.exact(1.0, &x0), 1.0) < 1e-4);
 }
+
+/// The integrator's own state (`set_state`, `integrate_to`, `integrate_past`,
+/// `rewind_to_last_step_start`) integrates bit for bit as a caller's `t` and `x` through
+/// `advance` and `advance_past`, with the same work.
+#[test]
+fn the_integrators_own_state_integrates_as_a_callers() {
+    let sys = VanDerPol::with_mu(100.0);
+    let opts = || Options::new(2, 1e-7, 1e-7);
+    let (mut theirs, mut ours) = (Radau5::new(2, opts()).unwrap(), Radau5::new(2, opts()).unwrap());
+    let (mut t, mut x) = (0.0, VanDerPol::X0);
+    ours.set_state(0.0, &VanDerPol::X0).unwrap();
+    for k in 1..=20 {
+        // Landing on the points, then stepping past them (the later points a no-op while
+        // the last step covers them).
+        let t_end = 0.05 * k as f64;
+        if k > 12 {
+            theirs.advance_past(&sys, &mut t, &mut x, t_end).unwrap();
+            ours.integrate_past(&sys, t_end).unwrap();
+        } else {
+            theirs.advance(&sys, &mut t, &mut x, t_end).unwrap();
+            ours.integrate_to(&sys, t_end).unwrap();
+        }
+        assert_eq!((ours.time().to_bits(), ours.state()), (t.to_bits(), &x[..]), "at {t_end}");
+    }
+    assert_eq!(ours.statistics(), theirs.statistics());
+    // Back to the start of the last step, from its dense output, and on again.
+    let t0 = ours.last_step_start().unwrap();
+    let mut start = [0.0; 2];
+    assert!(theirs.interpolate(t0, &mut start));
+    assert!(ours.rewind_to_last_step_start());
+    assert_eq!((ours.time(), ours.state()), (t0, &start[..]));
+    let (mut t, mut x) = (t0, start);
+    theirs.advance(&sys, &mut t, &mut x, 1.5).unwrap();
+    ours.integrate_to(&sys, 1.5).unwrap();
+    assert_eq!(ours.state(), &x[..]);
+    assert!(ours.set_state(1.5, &[f64::NAN, 0.0]).is_err(), "a non-finite state is refused");
+    assert!(ours.integrate_to(&sys, 1.0).is_err(), "no end before the state's time");
+}
