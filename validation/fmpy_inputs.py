@@ -47,13 +47,17 @@ def model_description_of(fmu: ModelDescription | str) -> ModelDescription:
     return fmu if isinstance(fmu, ModelDescription) else fmpy.read_model_description(fmu)
 
 
+# The type of a real variable: FMI 2.0 Real, FMI 3.0 Float64 or Float32.
+REAL_TYPES = ("Real", "Float64", "Float32")
+
+
 def real_inputs(fmu: ModelDescription | str) -> dict[str, float]:
-    """{name: start value} of every continuous Real input, in the order of the model
-    description (0 where it declares no start)."""
+    """{name: start value} of every continuous real input (FMI 2.0 or 3.0), in the order
+    of the model description (0 where it declares no start)."""
     return {
         v.name: float(v.start or 0.0)
         for v in model_description_of(fmu).modelVariables
-        if v.causality == "input" and v.type == "Real"
+        if v.causality == "input" and v.type in REAL_TYPES
     }
 
 
