@@ -13,7 +13,8 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 pub use fmi_sys::fmi2 as sys;
 
-use super::instance::{Instance, Snapshot, INSTANCE_TAG, SNAPSHOT_TAG};
+use super::handle;
+use super::instance::{Instance, Snapshot, INSTANCE_TAG};
 use super::logger::Logger;
 use super::model::FmuModel;
 use super::state_machine::{Call, Interface};
@@ -454,26 +455,11 @@ pub unsafe fn get_boolean_status<M: FmuModel>(
 }
 
 unsafe fn snapshot_ref<'a, M>(state: sys::fmi2FMUstate) -> Result<&'a mut Snapshot<M>, String> {
-    let p = state as *mut Snapshot<M>;
-    if p.is_null() {
-        return Err("FMUstate is NULL".into());
-    }
-    if (*p).tag != SNAPSHOT_TAG {
-        return Err("FMUstate was not made by this FMU".into());
-    }
-    Ok(&mut *p)
+    handle::handle_ref::<Snapshot<M>>(state)
 }
 
-/// Stores `snapshot` in `*slot`: in place when `*slot` holds a state already (as the
-/// standard allows), else in a new allocation.
 unsafe fn store<M: FmuModel>(slot: *mut sys::fmi2FMUstate, snapshot: Snapshot<M>) -> Result<sys::fmi2Status, String> {
-    let slot = out(slot, "FMUstate")?;
-    if slot.is_null() {
-        *slot = Box::into_raw(Box::new(snapshot)) as sys::fmi2FMUstate;
-    } else {
-        *snapshot_ref::<M>(*slot)? = snapshot;
-    }
-    Ok(OK)
+    handle::store(slot, snapshot).map(|()| OK)
 }
 
 /// fmi2GetFMUstate.
@@ -497,16 +483,7 @@ pub unsafe fn set_fmu_state<M: FmuModel>(c: sys::fmi2Component, state: sys::fmi2
 /// # Safety
 /// As [`with`]; `*state` is NULL or a state of this FMU, not used afterwards.
 pub unsafe fn free_fmu_state<M: FmuModel>(c: sys::fmi2Component, state: *mut sys::fmi2FMUstate) -> sys::fmi2Status {
-    with::<M>(c, Call::FreeFMUstate, |_| {
-        let slot = out(state, "FMUstate")?;
-        if !slot.is_null() {
-            let p: *mut Snapshot<M> = snapshot_ref::<M>(*slot)?;
-            (*p).tag = 0;
-            drop(Box::from_raw(p));
-            *slot = std::ptr::null_mut();
-        }
-        Ok(OK)
-    })
+    with::<M>(c, Call::FreeFMUstate, |_| handle::free::<Snapshot<M>>(state).map(|()| OK))
 }
 
 /// fmi2SerializedFMUstateSize.

@@ -42,6 +42,15 @@ pub struct Snapshot<M> {
     model: M,
 }
 
+impl<M> super::handle::Tagged for Snapshot<M> {
+    const TAG: u64 = SNAPSHOT_TAG;
+    const NAME: &'static str = "FMUstate";
+    const MAKER: &'static str = "this FMU";
+    fn tag_mut(&mut self) -> &mut u64 {
+        &mut self.tag
+    }
+}
+
 /// The variable behind a value reference, or a message naming the unknown reference.
 fn lookup<M: FmuModel>(base: BaseType, vr: u32) -> Result<&'static VariableInfo, String> {
     M::variable(base, vr).ok_or_else(|| format!("unknown {} value reference {vr}", base.name()))

@@ -8,6 +8,7 @@
 mod export;
 pub mod exported;
 pub mod ffi;
+pub mod handle;
 pub mod instance;
 pub mod logger;
 pub mod model;

@@ -24,6 +24,16 @@ struct Continuous<M> {
     model: M,
     t: f64,
     x: Vec<f64>,
+    /// Room for the model's derivatives (fmi2GetDerivatives is the importer's inner loop:
+    /// it allocates nothing); not part of the state.
+    rates: Vec<f64>,
+}
+
+impl<M: Model> Continuous<M> {
+    fn new(model: M, t: f64, x: Vec<f64>) -> Self {
+        let rates = vec![0.0; x.len()];
+        Continuous { model, t, x, rates }
+    }
 }
 
 /// Where an instance's model is in its life.
@@ -247,7 +257,7 @@ impl<M: Exported> FmuModel for OdeFmu<M> {
                 Phase::Stepping(sim)
             }
             Interface::ModelExchange => {
-                Phase::Continuous(Continuous { model: sim.model().clone(), t: sim.time(), x: sim.state().to_vec() })
+                Phase::Continuous(Continuous::new(sim.model().clone(), sim.time(), sim.state().to_vec()))
             }
         };
         self.check_inputs();
@@ -476,8 +486,18 @@ impl<M: Exported> FmuModel for OdeFmu<M> {
     }
 
     fn derivatives(&mut self, dx: &mut [f64]) -> Result<(), String> {
+        let inputs = self.inputs;
+        if let Phase::Continuous(c) = &mut self.phase {
+            c.model.derivatives(&c.x, &inputs, &mut c.rates);
+            exchange::states_out::<M>(&c.model, &c.rates, dx);
+            return Ok(());
+        }
+        // Another phase (an instance in Error restored to a state before initialization):
+        // the preview's, or the simulation's, derivatives.
         let p = self.point()?;
-        exchange::derivatives_out::<M>(p.model, p.x, &p.inputs, dx);
+        let mut rates = vec![0.0; p.x.len()];
+        p.model.derivatives(p.x, &inputs, &mut rates);
+        exchange::states_out::<M>(p.model, &rates, dx);
         Ok(())
     }
 

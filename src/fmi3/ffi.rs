@@ -13,10 +13,11 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 pub use fmi_sys::fmi3 as sys;
 
-use super::instance::{Instance, Snapshot, StepEnd, ERROR, INSTANCE_TAG, OK, SNAPSHOT_TAG};
+use super::instance::{Instance, Snapshot, StepEnd, ERROR, INSTANCE_TAG, OK};
 use super::state_machine::Call;
 use super::Fmi3Model;
 use crate::fmi::ffi::{out, slice, slice_mut};
+use crate::fmi::handle;
 use crate::fmi::logger::Logger;
 use crate::fmi::state_machine::Interface;
 
@@ -318,26 +319,11 @@ pub unsafe fn not_provided<M: Fmi3Model>(c: sys::fmi3Instance, call: Call) -> sy
 }
 
 unsafe fn snapshot_ref<'a, M>(state: sys::fmi3FMUState) -> Result<&'a mut Snapshot<M>, String> {
-    let p = state as *mut Snapshot<M>;
-    if p.is_null() {
-        return Err("FMUState is NULL".into());
-    }
-    if (*p).tag != SNAPSHOT_TAG {
-        return Err("FMUState was not made by this FMU's FMI 3.0 interface".into());
-    }
-    Ok(&mut *p)
+    handle::handle_ref::<Snapshot<M>>(state)
 }
 
-/// Stores `snapshot` in `*slot`: in place when `*slot` holds a state already, else in a
-/// new allocation.
 unsafe fn store<M: Fmi3Model>(slot: *mut sys::fmi3FMUState, snapshot: Snapshot<M>) -> Result<sys::fmi3Status, String> {
-    let slot = out(slot, "FMUState")?;
-    if slot.is_null() {
-        *slot = Box::into_raw(Box::new(snapshot)) as sys::fmi3FMUState;
-    } else {
-        *snapshot_ref::<M>(*slot)? = snapshot;
-    }
-    Ok(OK)
+    handle::store(slot, snapshot).map(|()| OK)
 }
 
 /// fmi3GetFMUState.
@@ -361,16 +347,7 @@ pub unsafe fn set_fmu_state<M: Fmi3Model>(c: sys::fmi3Instance, state: sys::fmi3
 /// # Safety
 /// As [`with`]; `*state` is NULL or a state of this FMU, not used afterwards.
 pub unsafe fn free_fmu_state<M: Fmi3Model>(c: sys::fmi3Instance, state: *mut sys::fmi3FMUState) -> sys::fmi3Status {
-    with::<M>(c, Call::FreeFMUState, |_| {
-        let slot = out(state, "FMUState")?;
-        if !slot.is_null() {
-            let p: *mut Snapshot<M> = snapshot_ref::<M>(*slot)?;
-            (*p).tag = 0;
-            drop(Box::from_raw(p));
-            *slot = std::ptr::null_mut();
-        }
-        Ok(OK)
-    })
+    with::<M>(c, Call::FreeFMUState, |_| handle::free::<Snapshot<M>>(state).map(|()| OK))
 }
 
 /// fmi3SerializedFMUStateSize.

@@ -44,6 +44,15 @@ pub struct Snapshot<M> {
     model: M,
 }
 
+impl<M> crate::fmi::handle::Tagged for Snapshot<M> {
+    const TAG: u64 = SNAPSHOT_TAG;
+    const NAME: &'static str = "FMUState";
+    const MAKER: &'static str = "this FMU's FMI 3.0 interface";
+    fn tag_mut(&mut self) -> &mut u64 {
+        &mut self.tag
+    }
+}
+
 /// What fmi3DoStep reports besides its status.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepEnd {

@@ -402,6 +402,11 @@ impl Radau5 {
         if sys.dim() != self.n {
             return Err(SolverError::InvalidInput { what: "system dimension differs from the solver's" });
         }
+        self.check_state(t, x)
+    }
+
+    /// `Err` unless `x` is a finite state of the solver's dimension at a finite `t`.
+    fn check_state(&self, t: f64, x: &[f64]) -> Result<(), SolverError> {
         if x.len() != self.n {
             return Err(SolverError::InvalidInput { what: "state length differs from the solver's dimension" });
         }

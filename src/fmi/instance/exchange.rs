@@ -100,6 +100,10 @@ impl<M: FmuModel> Instance<M> {
     pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Result<sys::fmi2Status, String> {
         Self::check_states(dx.len(), "nx")?;
         self.model.derivatives(dx)?;
+        if dx.iter().all(|d| d.is_finite()) {
+            return Ok(OK);
+        }
+        // Named for the message only: the derivatives' value references in their order.
         let vrs: Vec<u32> = M::variables().iter().filter(|v| v.derivative.is_some()).map(|v| v.vr).collect();
         if let Err(e) = finite::<M>("", &vrs, dx) {
             self.logger.log(DISCARD, &format!("fmi2GetDerivatives: {e} at the state set; try a smaller step"));

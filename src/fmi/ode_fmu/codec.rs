@@ -100,7 +100,7 @@ fn decode_continuous<M: Exported>(r: &mut Reader<'_>, params: &M::Params) -> Res
     if !t.is_finite() || !x.iter().all(|v| v.is_finite()) {
         return Err("serialized state: non-finite time or state".into());
     }
-    Ok(Continuous { model, t, x })
+    Ok(Continuous::new(model, t, x))
 }
 
 pub(super) fn decode<M: Exported>(bytes: &[u8]) -> Result<OdeFmu<M>, String> {

@@ -32,10 +32,3 @@ pub(super) fn states_in<M: Exported>(model: &M, states: &[f64], x: &mut [f64]) {
         }
     }
 }
-
-/// The interface's state derivatives at `x` and `inputs` (0 for inactive states).
-pub(super) fn derivatives_out<M: Exported>(model: &M, x: &[f64], inputs: &M::Inputs, out: &mut [f64]) {
-    let mut dx = vec![0.0; x.len()];
-    model.derivatives(x, inputs, &mut dx);
-    states_out(model, &dx, out);
-}

@@ -6,7 +6,7 @@
 //! `advance` and `advance_past` are the same integration for callers that keep `t` and
 //! `x` themselves: they are compared with the integrator's point and copied back.
 
-use super::{all_finite, check_end, Cached, Radau5};
+use super::{check_end, Cached, Radau5};
 use crate::solver::{OdeSystem, SolverError};
 
 impl Radau5 {
@@ -24,15 +24,7 @@ impl Radau5 {
     /// right-hand side there, and what the Jacobian and the dense output knew, are stale;
     /// the step-size memory stays (see [`reset`](Self::reset) for a cold restart).
     pub fn set_state(&mut self, t: f64, x: &[f64]) -> Result<(), SolverError> {
-        if x.len() != self.n {
-            return Err(SolverError::InvalidInput { what: "state length differs from the solver's dimension" });
-        }
-        if !t.is_finite() {
-            return Err(SolverError::InvalidInput { what: "time is not finite" });
-        }
-        if !all_finite(x) {
-            return Err(SolverError::NonFinite { t });
-        }
+        self.check_state(t, x)?;
         self.mem.x.copy_from_slice(x);
         self.moved_to(t);
         Ok(())
