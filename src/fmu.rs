@@ -2,7 +2,7 @@
 //! tables `build.rs` generates from the model description ([`crate::interface`]), and the
 //! shared library's FMI 2.0 and FMI 3.0 symbols for co-simulation and Model Exchange.
 
-use crate::fmi::exported::{Exported, ExposedState, ParameterTable};
+use crate::fmi::exported::{Exported, ParameterTable};
 use crate::fmi::variable::{BaseType, VariableInfo};
 use crate::fmi::OdeFmu;
 use crate::fmi3::Fmi3Model;
@@ -33,9 +33,8 @@ impl Exported for Valve {
     fn variable(base: BaseType, vr: u32) -> Option<&'static VariableInfo> {
         interface::variable(base, vr)
     }
-    fn exposed_state(k: usize) -> ExposedState {
-        let s = &STATES[k];
-        ExposedState { vr: s.vr, derivative_vr: s.derivative_vr, nominal: s.nominal }
+    fn state_nominal(k: usize) -> f64 {
+        STATES[k].nominal
     }
     fn state_index(vr: u32) -> Option<usize> {
         interface::state(vr).map(|s| (s.vr - STATES[0].vr) as usize)

@@ -23,17 +23,6 @@ pub trait ParameterTable {
     fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), String>;
 }
 
-/// One continuous state of the interface and its derivative.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ExposedState {
-    /// Value reference of the state.
-    pub vr: u32,
-    /// Value reference of its derivative `der(...)`.
-    pub derivative_vr: u32,
-    /// Its nominal value.
-    pub nominal: f64,
-}
-
 /// A model with the interface an FMU exports.
 pub trait Exported: Model<Params: ParameterTable> {
     /// The model description's `modelIdentifier`.
@@ -58,8 +47,8 @@ pub trait Exported: Model<Params: ParameterTable> {
     fn variables() -> &'static [VariableInfo];
     /// The variable with this base type and value reference.
     fn variable(base: BaseType, vr: u32) -> Option<&'static VariableInfo>;
-    /// Continuous state `k < STATES` of the interface.
-    fn exposed_state(k: usize) -> ExposedState;
+    /// Nominal value of continuous state `k < STATES` of the interface.
+    fn state_nominal(k: usize) -> f64;
     /// `k` of the state with value reference `vr`.
     fn state_index(vr: u32) -> Option<usize>;
     /// `k` of the state whose derivative has value reference `vr`.

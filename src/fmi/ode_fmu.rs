@@ -503,7 +503,7 @@ impl<M: Exported> FmuModel for OdeFmu<M> {
 
     fn nominals(&self, nominal: &mut [f64]) {
         for (k, n) in nominal.iter_mut().enumerate() {
-            *n = M::exposed_state(k).nominal;
+            *n = M::state_nominal(k);
         }
     }
 

@@ -444,7 +444,4 @@ impl Model for Valve {
             )
         })
     }
-    fn state_name(&self, i: usize) -> String {
-        self.layout.name(i)
-    }
 }

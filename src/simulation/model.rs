@@ -80,8 +80,4 @@ pub trait Model: Clone + Debug + PartialEq + Send + Sync + 'static {
     fn input_warning(&self, _u: &Self::Inputs) -> Option<String> {
         None
     }
-    /// Name of state `i`, for messages.
-    fn state_name(&self, i: usize) -> String {
-        format!("state {i}")
-    }
 }
