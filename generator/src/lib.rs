@@ -6,7 +6,8 @@
 //!   state table, `GUID`, `MODEL_DESCRIPTION_XML`, `DOCUMENTATION_HTML`;
 //! - `modelDescription.xml`: the FMI 2.0 model description;
 //! - `modelDescription3.xml`: the FMI 3.0 model description ([`xml3`], the same binary);
-//! - `index.html`: the FMU's `documentation/index.html`.
+//! - `index.html`: the FMU's `documentation/index.html`;
+//! - `terminalsAndIcons.xml`: the FMU's terminals ([`terminals`]), where the source has them.
 //!
 //! A malformed source (duplicate name, unknown unit, start outside its bounds, parameter
 //! without source, ...) is refused with a message naming the line. The crate's build script
@@ -20,6 +21,7 @@ use std::fmt::Write as _;
 pub mod parse;
 pub mod rust_code;
 pub mod states;
+pub mod terminals;
 pub mod units;
 pub mod xml;
 pub mod xml3;
@@ -27,6 +29,7 @@ pub mod xml3;
 use parse::*;
 use rust_code::*;
 use states::*;
+use terminals::*;
 use units::*;
 use xml::*;
 use xml3::*;
@@ -52,6 +55,8 @@ pub struct Generated {
     pub model_description3: String,
     /// The FMU's `documentation/index.html`.
     pub documentation: String,
+    /// `terminalsAndIcons/terminalsAndIcons.xml`, where the source declares terminals.
+    pub terminals_and_icons: Option<String>,
     /// `variables.rs`, included by the FMU's `src/interface.rs`.
     pub rust_code: String,
 }
@@ -68,6 +73,7 @@ pub fn generate(text: &str, valve_default: Option<&str>) -> Result<Generated, St
         model_description: model_description(&model, &guid),
         model_description3: model_description3(&model, &guid),
         documentation: documentation(&model, &guid),
+        terminals_and_icons: terminals_and_icons(&model.terminals),
         rust_code: rust_code(&model, &guid)?,
         guid,
     })
@@ -123,16 +129,25 @@ enum Causality {
     Parameter,
     Input,
     Output,
+    /// A constant the model computes from its parameters (initial="calculated"), read
+    /// like an output; a field of the `Outputs` struct.
+    CalculatedParameter,
     /// States and state derivatives (declared by `<State>`, not by `<Variable>`).
     Local,
 }
 
 impl Causality {
+    /// Computed by the model (an output or a calculated parameter): no start value, a
+    /// field of `Outputs`.
+    fn is_computed(self) -> bool {
+        matches!(self, Causality::Output | Causality::CalculatedParameter)
+    }
     fn name(self) -> &'static str {
         match self {
             Causality::Parameter => "parameter",
             Causality::Input => "input",
             Causality::Output => "output",
+            Causality::CalculatedParameter => "calculatedParameter",
             Causality::Local => "local",
         }
     }
@@ -195,6 +210,10 @@ impl Variable {
     /// `torque_motor.Kt` -> `TORQUE_MOTOR_KT`, `der(brake_line.p[3])` -> `DER_BRAKE_LINE_P_3`.
     fn const_name(&self) -> String {
         self.name.replace("der(", "der_").replace(['.', '['], "_").replace([']', ')'], "").to_uppercase()
+    }
+    /// The Rust field of an input or output: `brake_port.q` -> `brake_port_q`.
+    fn field(&self) -> String {
+        self.name.replace('.', "_")
     }
     fn is_state(&self) -> bool {
         self.state.is_some() && self.derivative_of.is_none()
@@ -266,6 +285,8 @@ struct Model {
     types: Vec<EnumType>,
     variables: Vec<Variable>,
     states: Vec<StateDecl>,
+    /// The connectors (`<Terminals>`).
+    terminals: Vec<Terminal>,
     /// unit -> display units used with it (name, factor, offset), both as FMI defines them.
     units: UnitTable,
 }

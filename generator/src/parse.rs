@@ -126,6 +126,7 @@ pub(crate) fn parse(text: &str) -> Result<Model, String> {
     append_states(&mut variables, &states);
     resolve_dependencies(&mut variables, pending_depends, &states)?;
     check_model(&variables, &units, &display_defs, &experiment)?;
+    let terminals = parse_terminals(&root, &variables)?;
     Ok(Model {
         name: root.req("modelName")?.to_string(),
         identifier,
@@ -135,6 +136,7 @@ pub(crate) fn parse(text: &str) -> Result<Model, String> {
         types,
         variables,
         states,
+        terminals,
         units,
     })
 }
@@ -219,7 +221,9 @@ fn variable(
     let (unit, display_unit) = unit_and_display_unit(v, ty, declared.display_defs, units)?;
     let (start, min, max, nominal) = start_and_bounds(v, ty, causality, declared_type.map(|t| &declared.types[t]))?;
     let source = v.attr("source").map(str::to_string);
-    if causality == Causality::Parameter && source.as_deref().is_none_or(|s| s.trim().is_empty()) {
+    if matches!(causality, Causality::Parameter | Causality::CalculatedParameter)
+        && source.as_deref().is_none_or(|s| s.trim().is_empty())
+    {
         return Err(v.err("a parameter needs a source (\"Table 1\", \"Eq 5\", \"chosen: why\")"));
     }
     let depends_names: Vec<String> =
@@ -285,13 +289,18 @@ fn type_and_causality(v: &Elem) -> Result<(Type, Causality, &'static str), Strin
         "parameter" => Causality::Parameter,
         "input" => Causality::Input,
         "output" => Causality::Output,
-        other => return Err(v.err(format!("unknown causality \"{other}\" (parameter, input, output)"))),
+        "calculatedParameter" => Causality::CalculatedParameter,
+        other => {
+            return Err(v.err(format!("unknown causality \"{other}\" (parameter, calculatedParameter, input, output)")))
+        }
     };
     let variability: &'static str = match (causality, v.attr("variability")) {
         (Causality::Parameter, None | Some("fixed")) => "fixed",
         // Tunable: changed between steps, from that communication point on. What sets the
         // state layout or the model's structure must stay fixed.
         (Causality::Parameter, Some("tunable")) if matches!(ty, Type::Real | Type::Integer) => "tunable",
+        // Computed from fixed parameters once, at initialization.
+        (Causality::CalculatedParameter, None | Some("fixed")) if ty == Type::Real => "fixed",
         (_, Some("continuous")) if ty == Type::Real => "continuous",
         (_, Some("discrete")) if ty != Type::Real => "discrete",
         (_, None) if ty == Type::Real => "continuous",
@@ -417,9 +426,9 @@ fn start_and_bounds(
         max = Some(t.max() as f64);
     }
     match causality {
-        Causality::Output => {
+        c if c.is_computed() => {
             if start.is_some() {
-                return Err(v.err("outputs are calculated: no start value"));
+                return Err(v.err(format!("a {} is calculated: no start value", c.name())));
             }
         }
         _ => {

@@ -220,19 +220,27 @@ fn enumerations(r: &mut String, model: &Model) {
 fn signal_structs(r: &mut String, model: &Model) {
     for (sname, causality, what) in [
         ("Inputs", Causality::Input, "Real inputs, one field per FMI input (Default: start values)."),
-        ("Outputs", Causality::Output, "Real outputs, one field per FMI output (Default: zeros)."),
+        (
+            "Outputs",
+            Causality::Output,
+            "Real outputs, one field per FMI output and calculated parameter (Default: zeros).",
+        ),
     ] {
-        let vars: Vec<&Variable> = model.variables.iter().filter(|v| v.causality == causality).collect();
+        let vars: Vec<&Variable> = model
+            .variables
+            .iter()
+            .filter(|v| v.causality == causality || (causality.is_computed() && v.causality.is_computed()))
+            .collect();
         let _ = writeln!(
             r,
             "/// {what}\n#[allow(non_snake_case)]\n#[derive(Debug, Clone, Copy, PartialEq)]\npub struct {sname} {{"
         );
         for v in &vars {
-            let _ = writeln!(r, "    /// {}\n    pub {}: f64,", doc(v), v.name);
+            let _ = writeln!(r, "    /// {}\n    pub {}: f64,", doc(v), v.field());
         }
         let _ = writeln!(r, "}}\n\nimpl Default for {sname} {{\n    fn default() -> Self {{\n        {sname} {{");
         for v in &vars {
-            let _ = writeln!(r, "            {}: {},", v.name, rust_f64(v.start.unwrap_or(0.0)));
+            let _ = writeln!(r, "            {}: {},", v.field(), rust_f64(v.start.unwrap_or(0.0)));
         }
         let _ = writeln!(r, "        }}\n    }}\n}}\n\n#[allow(non_snake_case)]\nimpl {sname} {{");
         let _ = writeln!(r, "    /// Number of fields.\n    pub const LEN: usize = {};", vars.len());
@@ -243,10 +251,11 @@ fn signal_structs(r: &mut String, model: &Model) {
             vars.len(),
             vrs.join(", ")
         );
-        let zeros: Vec<String> = vars.iter().map(|v| format!("{}: 0.0", v.name)).collect();
+        let zeros: Vec<String> = vars.iter().map(|v| format!("{}: 0.0", v.field())).collect();
         let _ =
             writeln!(r, "    /// All fields zero.\n    pub const ZERO: {sname} = {sname} {{ {} }};", zeros.join(", "));
-        let names: Vec<&str> = vars.iter().map(|v| v.name.as_str()).collect();
+        let fields: Vec<String> = vars.iter().map(|v| v.field()).collect();
+        let names: Vec<&str> = fields.iter().map(String::as_str).collect();
         let _ = writeln!(
             r,
             "    /// The fields in field order.\n    pub fn to_array(&self) -> [f64; {n}] {{\n        [{}]\n    }}\n    /// From the fields in field order.\n    pub fn from_array(a: [f64; {n}]) -> Self {{\n        let [{}] = a;\n        {sname} {{ {} }}\n    }}",
@@ -260,11 +269,11 @@ fn signal_structs(r: &mut String, model: &Model) {
             "    /// Field by value reference.\n    pub fn get(&self, vr: u32) -> Option<f64> {{\n        match vr {{"
         );
         for v in &vars {
-            let _ = writeln!(r, "            vr::{} => Some(self.{}),", v.const_name(), v.name);
+            let _ = writeln!(r, "            vr::{} => Some(self.{}),", v.const_name(), v.field());
         }
         let _ = writeln!(r, "            _ => None,\n        }}\n    }}\n    /// Mutable field by value reference.\n    pub fn get_mut(&mut self, vr: u32) -> Option<&mut f64> {{\n        match vr {{");
         for v in &vars {
-            let _ = writeln!(r, "            vr::{} => Some(&mut self.{}),", v.const_name(), v.name);
+            let _ = writeln!(r, "            vr::{} => Some(&mut self.{}),", v.const_name(), v.field());
         }
         let _ = writeln!(r, "            _ => None,\n        }}\n    }}\n}}\n");
         signals_impl(r, sname, &names);

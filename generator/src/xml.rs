@@ -184,8 +184,9 @@ fn scalar_variable(x: &mut String, model: &Model, i: usize, v: &Variable) {
         let _ = write!(x, " description=\"{}\"", esc(&v.description));
     }
     let _ = write!(x, " causality=\"{}\" variability=\"{}\"", v.causality.name(), v.variability);
-    if v.causality == Causality::Local {
-        // The initial state is the equilibrium at the inputs and parameters.
+    if matches!(v.causality, Causality::Local | Causality::CalculatedParameter) {
+        // The initial state is the equilibrium at the inputs and parameters; calculated
+        // parameters follow from the parameters.
         x.push_str(" initial=\"calculated\"");
     }
     x.push_str(">\n");
@@ -256,7 +257,9 @@ fn model_structure(x: &mut String, model: &Model) {
     // may depend on every known.
     x.push_str("    <InitialUnknowns>\n");
     for (i, _) in
-        model.variables.iter().enumerate().filter(|(_, v)| matches!(v.causality, Causality::Output | Causality::Local))
+        model.variables.iter().enumerate().filter(|(_, v)| {
+            matches!(v.causality, Causality::Output | Causality::CalculatedParameter | Causality::Local)
+        })
     {
         let _ = writeln!(x, "      <Unknown index=\"{}\"/>", i + 1);
     }
@@ -350,9 +353,12 @@ every non-smooth point of the physics is regularised below the tolerance.</p>
 
 /// One table each of the inputs, outputs and parameters.
 fn variable_tables(h: &mut String, model: &Model) {
-    for (title, causality) in
-        [("Inputs", Causality::Input), ("Outputs", Causality::Output), ("Parameters", Causality::Parameter)]
-    {
+    for (title, causality) in [
+        ("Inputs", Causality::Input),
+        ("Outputs", Causality::Output),
+        ("Parameters", Causality::Parameter),
+        ("Calculated parameters", Causality::CalculatedParameter),
+    ] {
         let _ = write!(
             h,
             "<h2>{title}</h2>\n<table>\n<tr><th>name</th><th>type</th><th>unit</th><th>start</th><th>min</th><th>max</th><th>description</th><th>source</th></tr>\n"

@@ -158,8 +158,9 @@ fn variable(x: &mut String, model: &Model, v: &Variable) {
         let _ = write!(x, " description=\"{}\"", esc(&fmi3_text(&description)));
     }
     let _ = write!(x, " causality=\"{}\" variability=\"{}\"", v.causality.name(), v.variability);
-    if v.causality == Causality::Local {
-        // The initial state is the equilibrium at the inputs and parameters.
+    if matches!(v.causality, Causality::Local | Causality::CalculatedParameter) {
+        // The initial state is the equilibrium at the inputs and parameters; calculated
+        // parameters follow from the parameters.
         x.push_str(" initial=\"calculated\"");
     }
     if let Some(t) = v.declared_type {
@@ -223,7 +224,9 @@ fn model_structure(x: &mut String, model: &Model) {
     for v in first_elements().filter(|v| v.derivative_of.is_some()) {
         let _ = writeln!(x, "    <ContinuousStateDerivative valueReference=\"{}\"/>", v.vr);
     }
-    for v in first_elements().filter(|v| matches!(v.causality, Causality::Output | Causality::Local)) {
+    for v in first_elements()
+        .filter(|v| matches!(v.causality, Causality::Output | Causality::CalculatedParameter | Causality::Local))
+    {
         let _ = writeln!(x, "    <InitialUnknown valueReference=\"{}\"/>", v.vr);
     }
     x.push_str("  </ModelStructure>\n");

@@ -26,6 +26,7 @@ fn the_fmus_source_generates_the_golden_files() {
         ("modelDescription3.xml", &g.model_description3),
         ("index.html", &g.documentation),
         ("variables.rs", &g.rust_code),
+        ("terminalsAndIcons.xml", g.terminals_and_icons.as_ref().expect("the FMU declares terminals")),
     ] {
         let path = golden.join(name);
         if std::env::var_os("BPSV_BLESS").is_some() {
@@ -85,6 +86,62 @@ fn a_minimal_source_generates_units_display_units_and_dependencies() {
     assert!(md.contains(r#"<Unknown index="2" dependencies="1" dependenciesKind="dependent"/>"#), "{md}");
     assert!(md.contains("<ModelExchange ") && md.contains("<CoSimulation "), "both interfaces");
     assert!(g.rust_code.contains("pub struct CParameters") && g.rust_code.contains("pub k: f64"));
+}
+
+/// `minimal` with a `<Terminals>` section after the variables.
+fn with_terminals(terminals: &str) -> String {
+    minimal("").replace("</Variables>", &format!("</Variables>\n  <Terminals>{terminals}</Terminals>"))
+}
+
+#[test]
+fn calculated_parameters_and_terminals_are_generated() {
+    let extra = r#"<Variable name="c.z" type="Real" causality="calculatedParameter" unit="N" source="chosen: test"/>"#;
+    let g = generate(&minimal(extra), None).expect("valid");
+    let md = &g.model_description;
+    assert!(md.contains(r#"causality="calculatedParameter" variability="fixed" initial="calculated""#), "{md}");
+    // A calculated parameter is an initial unknown (index 4), not an output.
+    assert!(
+        md.contains(
+            r#"<InitialUnknowns>
+      <Unknown index="2"/>
+      <Unknown index="4"/>"#
+        ),
+        "{md}"
+    );
+    assert!(!md.contains(r#"<Unknown index="4" dependencies"#), "{md}");
+    assert!(g.rust_code.contains("pub c_z: f64"), "a field of Outputs");
+    assert!(g.terminals_and_icons.is_none(), "no terminals declared");
+    let t = with_terminals(
+        r#"<Terminal name="port" matchingRule="plug" kind="_test.Kind"><Member variable="u" kind="inflow"/><Member variable="y" member="p" kind="signal"/></Terminal>"#,
+    );
+    let x = generate(&t, None).expect("valid").terminals_and_icons.expect("terminals");
+    assert!(x.contains(r#"<fmiTerminalsAndIcons fmiVersion="3.0">"#), "{x}");
+    assert!(x.contains(r#"<Terminal name="port" matchingRule="plug" terminalKind="_test.Kind">"#), "{x}");
+    assert!(x.contains(r#"<TerminalMemberVariable variableName="u" memberName="u" variableKind="inflow"/>"#), "{x}");
+    assert!(x.contains(r#"variableName="y" memberName="p" variableKind="signal""#), "{x}");
+}
+
+#[test]
+fn malformed_terminals_are_refused_with_the_line() {
+    for (terminal, expected) in [
+        (
+            r#"<Terminal name="t" matchingRule="plug"><Member variable="nothing" kind="signal"/></Terminal>"#,
+            "not declared",
+        ),
+        (
+            r#"<Terminal name="t" matchingRule="plug"><Member variable="c.k" kind="signal"/></Terminal>"#,
+            "members are inputs or outputs",
+        ),
+        (r#"<Terminal name="t" matchingRule="glue"><Member variable="u" kind="signal"/></Terminal>"#, "matchingRule"),
+        (
+            r#"<Terminal name="t" matchingRule="plug"><Member variable="u" kind="sideways"/></Terminal>"#,
+            "kind is signal",
+        ),
+        (r#"<Terminal name="t" matchingRule="plug"></Terminal>"#, "at least one"),
+    ] {
+        let e = generate(&with_terminals(terminal), None).expect_err(terminal);
+        assert!(e.contains(expected) && e.contains("line "), "{terminal}: {e}");
+    }
 }
 
 #[test]

@@ -35,6 +35,9 @@ pub enum Causality {
     Input,
     /// Computed by the model.
     Output,
+    /// Computed by the model from its parameters, fixed after initialization; read like an
+    /// output (a field of the model's outputs), never set.
+    CalculatedParameter,
     /// Computed by the model, for inspection only (continuous states and their
     /// derivatives, for example); never set by the importer.
     Local,

@@ -216,6 +216,7 @@ impl<M: Fmi3Model> Instance<M> {
     fn not_settable(&self, v: &VariableInfo) -> String {
         match v.causality {
             Causality::Output => format!("{} is an output and cannot be set", v.name),
+            Causality::CalculatedParameter => format!("{} is a calculated parameter and cannot be set", v.name),
             Causality::Local => format!("{} is a local variable and cannot be set", v.name),
             Causality::Parameter if self.state.is_in(State::StepMode.bit() | State::EventMode.bit()) => format!(
                 "{} is a fixed parameter and cannot be changed after initialization (only tunable parameters can); nothing was set",

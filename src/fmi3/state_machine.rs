@@ -230,7 +230,7 @@ pub fn may_set(state: State, variable: &VariableInfo) -> bool {
         Causality::Parameter if variable.variability == Variability::Tunable => state.is_in(INST | INIT | STEP | EVENT),
         Causality::Parameter => state.is_in(INST | INIT),
         Causality::Input => state.is_in(INST | INIT | STEP | EVENT | CONT),
-        Causality::Output | Causality::Local => false,
+        Causality::Output | Causality::CalculatedParameter | Causality::Local => false,
     }
 }
 

@@ -334,6 +334,12 @@ fn build_fmu_to(env: &[(String, String)], fmu: PathBuf) -> Result<PathBuf> {
             ("documentation/index.html".to_string(), read("index.html")?, 0o644),
             ("modelDescription.xml".to_string(), read(description)?, 0o644),
         ];
+        // The FMI 3.0 terminals file in both FMUs (FMI 2.0.4 allows the folder), where the
+        // model description's source declares terminals.
+        let terminals = read("terminalsAndIcons.xml")?;
+        if !terminals.is_empty() {
+            entries.push(("terminalsAndIcons/terminalsAndIcons.xml".to_string(), terminals, 0o644));
+        }
         entries.sort_by(|a, b| a.0.cmp(&b.0));
         write_zip(path, &entries)?;
     }

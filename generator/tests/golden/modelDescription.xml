@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BrakePressureServoValve" guid="{3576cee4-99d8-cca8-52ed-c20e093c4477}" description="Two-stage jet-pipe brake pressure servo valve (TSBPSV) with brake actuator, brake and return lines and DBD relief valve (Zhang et al., Processes 2021, 9, 979)" version="0.1.0" generationTool="brake-pressure-servo-valve build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BrakePressureServoValve" guid="{31d35493-04e4-229f-24df-55126489767b}" description="Two-stage jet-pipe brake pressure servo valve (TSBPSV) with brake actuator, brake and return lines and DBD relief valve (Zhang et al., Processes 2021, 9, 979)" version="0.1.0" generationTool="brake-pressure-servo-valve build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="BrakePressureServoValve" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="BrakePressureServoValve" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
@@ -34,6 +34,9 @@
     <Unit name="Pa">
       <BaseUnit kg="1" m="-1" s="-2"/>
       <DisplayUnit name="MPa" factor="1e-6"/>
+    </Unit>
+    <Unit name="Pa.s/m3">
+      <BaseUnit kg="1" m="-4" s="-1"/>
     </Unit>
     <Unit name="Pa/s">
       <BaseUnit kg="1" m="-1" s="-3"/>
@@ -86,12 +89,22 @@
     <Unit name="rad/s2">
       <BaseUnit s="-2" rad="1"/>
     </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+      <DisplayUnit name="ms" factor="1000"/>
+    </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
     <SimpleType name="ValveType" description="Which power stage is simulated">
       <Enumeration>
         <Item name="TSBPSV" value="1" description="two-stage valve with feedback channels at both spool ends (Eq 5)"/>
         <Item name="prototype" value="2" description="prototype valve with feedback spring, no end feedback channels (Eq 17)"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="LoadType" description="What is at the far end of the brake line">
+      <Enumeration>
+        <Item name="rig" value="1" description="the paper&apos;s test rig: the brake actuator (Eq 8-9) at the end of the lumped brake line, F_load the force of a coupled brake model on its piston"/>
+        <Item name="port" value="2" description="a hydraulic port: the brake line is a transmission line (delay brake_port.T, impedance brake_port.Zc) ending at the importer&apos;s brake model, which answers p = c - Zc*q"/>
       </Enumeration>
     </SimpleType>
     <SimpleType name="CommunicationPoints" description="How the integrator treats a communication point at which the inputs go on as they were">
@@ -485,638 +498,660 @@
       <Integer min="1" max="16" start="4"/>
     </ScalarVariable>
     <!-- index 94 -->
-    <ScalarVariable name="torque_motor.theta" valueReference="93" description="armature / jet-pipe deflection angle (Eq 2)" causality="local" variability="continuous" initial="calculated">
-      <Real unit="rad" nominal="0.001"/>
+    <ScalarVariable name="load" valueReference="93" description="far end of the brake line: 1 = rig (the actuator of Eq 8-9, F_load its input), 2 = port (transmission line to the importer&apos;s brake model: brake_port.p, brake_port.q in, brake_port.c out)" causality="parameter" variability="fixed">
+      <Enumeration declaredType="LoadType" start="1"/>
     </ScalarVariable>
     <!-- index 95 -->
-    <ScalarVariable name="torque_motor.omega" valueReference="94" description="armature angular velocity (Eq 2)" causality="local" variability="continuous" initial="calculated">
-      <Real unit="rad/s" nominal="1"/>
+    <ScalarVariable name="brake_line.p_wave" valueReference="94" description="gauge pressure at which the port&apos;s transmission line takes the oil&apos;s effective bulk modulus for its wave speed and impedance (load = port)" causality="parameter" variability="fixed">
+      <Real unit="Pa" displayUnit="MPa" min="0" max="35000000" start="5000000"/>
     </ScalarVariable>
     <!-- index 96 -->
-    <ScalarVariable name="jet_pipe.p_L" valueReference="95" description="jet-pipe amplifier load pressure pL (Eq 4)" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa" nominal="1000000"/>
+    <ScalarVariable name="brake_port.p" valueReference="95" description="gauge pressure at the brake&apos;s inlet, from the importer&apos;s brake model (load = port; ignored for rig)" causality="input" variability="continuous">
+      <Real unit="Pa" displayUnit="MPa" min="-100000" max="100000000" nominal="10000000" start="0"/>
     </ScalarVariable>
     <!-- index 97 -->
-    <ScalarVariable name="spool.x" valueReference="96" description="power-spool displacement xv (prototype: xc, Eq 17), positive opens P1 to B (Eq 5)" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m" nominal="1e-5"/>
+    <ScalarVariable name="brake_port.q" valueReference="96" description="flow from the brake line into the brake, from the importer&apos;s brake model (load = port; ignored for rig)" causality="input" variability="continuous">
+      <Real unit="m3/s" displayUnit="L/min" min="-0.01" max="0.01" nominal="1e-5" start="0"/>
     </ScalarVariable>
     <!-- index 98 -->
-    <ScalarVariable name="spool.v" valueReference="97" description="power-spool velocity (Eq 5, 17)" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m/s" nominal="0.01"/>
+    <ScalarVariable name="brake_port.c" valueReference="97" description="wave the brake line delivers at the brake end: the brake&apos;s inlet pressure is p = c - Zc*q (load = port; 0 for rig)" causality="output" variability="continuous">
+      <Real unit="Pa" displayUnit="MPa" nominal="10000000"/>
     </ScalarVariable>
     <!-- index 99 -->
-    <ScalarVariable name="actuator.y" valueReference="98" description="brake piston displacement (Eq 9)" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m" nominal="0.001"/>
+    <ScalarVariable name="brake_port.Zc" valueReference="98" description="characteristic impedance of the brake line as a transmission line" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="Pa.s/m3"/>
     </ScalarVariable>
     <!-- index 100 -->
-    <ScalarVariable name="actuator.v" valueReference="99" description="brake piston velocity (Eq 9)" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m/s" nominal="0.01"/>
+    <ScalarVariable name="brake_port.T" valueReference="99" description="wave delay of the brake line, brake_line.L over the wave speed; the exchange is exact for communication steps up to T" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="s" displayUnit="ms"/>
     </ScalarVariable>
     <!-- index 101 -->
-    <ScalarVariable name="relief_valve.x" valueReference="100" description="relief valve cone lift xj (Eq 13)" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m" nominal="1e-5"/>
+    <ScalarVariable name="torque_motor.theta" valueReference="100" description="armature / jet-pipe deflection angle (Eq 2)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad" nominal="0.001"/>
     </ScalarVariable>
     <!-- index 102 -->
-    <ScalarVariable name="relief_valve.v" valueReference="101" description="relief valve cone velocity (Eq 13)" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m/s" nominal="0.01"/>
+    <ScalarVariable name="torque_motor.omega" valueReference="101" description="armature angular velocity (Eq 2)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s" nominal="1"/>
     </ScalarVariable>
     <!-- index 103 -->
-    <ScalarVariable name="relief_valve.p_cj" valueReference="102" description="relief valve control chamber pressure pcj (Eq 12)" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa" nominal="100000"/>
+    <ScalarVariable name="jet_pipe.p_L" valueReference="102" description="jet-pipe amplifier load pressure pL (Eq 4)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa" nominal="1000000"/>
     </ScalarVariable>
     <!-- index 104 -->
-    <ScalarVariable name="brake_line.p[0]" valueReference="103" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa" nominal="1000000"/>
+    <ScalarVariable name="spool.x" valueReference="103" description="power-spool displacement xv (prototype: xc, Eq 17), positive opens P1 to B (Eq 5)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m" nominal="1e-5"/>
     </ScalarVariable>
     <!-- index 105 -->
-    <ScalarVariable name="brake_line.p[1]" valueReference="104" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa" nominal="1000000"/>
+    <ScalarVariable name="spool.v" valueReference="104" description="power-spool velocity (Eq 5, 17)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
     <!-- index 106 -->
-    <ScalarVariable name="brake_line.p[2]" valueReference="105" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa" nominal="1000000"/>
+    <ScalarVariable name="actuator.y" valueReference="105" description="brake piston displacement (Eq 9)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m" nominal="0.001"/>
     </ScalarVariable>
     <!-- index 107 -->
-    <ScalarVariable name="brake_line.p[3]" valueReference="106" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa" nominal="1000000"/>
+    <ScalarVariable name="actuator.v" valueReference="106" description="brake piston velocity (Eq 9)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
     <!-- index 108 -->
-    <ScalarVariable name="brake_line.p[4]" valueReference="107" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa" nominal="1000000"/>
+    <ScalarVariable name="relief_valve.x" valueReference="107" description="relief valve cone lift xj (Eq 13)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m" nominal="1e-5"/>
     </ScalarVariable>
     <!-- index 109 -->
-    <ScalarVariable name="brake_line.p[5]" valueReference="108" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa" nominal="1000000"/>
+    <ScalarVariable name="relief_valve.v" valueReference="108" description="relief valve cone velocity (Eq 13)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" nominal="0.01"/>
     </ScalarVariable>
     <!-- index 110 -->
-    <ScalarVariable name="brake_line.p[6]" valueReference="109" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa" nominal="1000000"/>
+    <ScalarVariable name="relief_valve.p_cj" valueReference="109" description="relief valve control chamber pressure pcj (Eq 12)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa" nominal="100000"/>
     </ScalarVariable>
     <!-- index 111 -->
-    <ScalarVariable name="brake_line.p[7]" valueReference="110" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="brake_line.p[0]" valueReference="110" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa" nominal="1000000"/>
     </ScalarVariable>
     <!-- index 112 -->
-    <ScalarVariable name="brake_line.p[8]" valueReference="111" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="brake_line.p[1]" valueReference="111" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa" nominal="1000000"/>
     </ScalarVariable>
     <!-- index 113 -->
-    <ScalarVariable name="brake_line.p[9]" valueReference="112" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="brake_line.p[2]" valueReference="112" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa" nominal="1000000"/>
     </ScalarVariable>
     <!-- index 114 -->
-    <ScalarVariable name="brake_line.p[10]" valueReference="113" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="brake_line.p[3]" valueReference="113" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa" nominal="1000000"/>
     </ScalarVariable>
     <!-- index 115 -->
-    <ScalarVariable name="brake_line.p[11]" valueReference="114" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="brake_line.p[4]" valueReference="114" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa" nominal="1000000"/>
     </ScalarVariable>
     <!-- index 116 -->
-    <ScalarVariable name="brake_line.p[12]" valueReference="115" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="brake_line.p[5]" valueReference="115" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa" nominal="1000000"/>
     </ScalarVariable>
     <!-- index 117 -->
-    <ScalarVariable name="brake_line.p[13]" valueReference="116" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="brake_line.p[6]" valueReference="116" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa" nominal="1000000"/>
     </ScalarVariable>
     <!-- index 118 -->
-    <ScalarVariable name="brake_line.p[14]" valueReference="117" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="brake_line.p[7]" valueReference="117" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa" nominal="1000000"/>
     </ScalarVariable>
     <!-- index 119 -->
-    <ScalarVariable name="brake_line.p[15]" valueReference="118" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="brake_line.p[8]" valueReference="118" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa" nominal="1000000"/>
     </ScalarVariable>
     <!-- index 120 -->
-    <ScalarVariable name="brake_line.p[16]" valueReference="119" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="brake_line.p[9]" valueReference="119" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa" nominal="1000000"/>
     </ScalarVariable>
     <!-- index 121 -->
-    <ScalarVariable name="brake_line.q[1]" valueReference="120" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s" nominal="1e-5"/>
+    <ScalarVariable name="brake_line.p[10]" valueReference="120" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa" nominal="1000000"/>
     </ScalarVariable>
     <!-- index 122 -->
-    <ScalarVariable name="brake_line.q[2]" valueReference="121" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s" nominal="1e-5"/>
+    <ScalarVariable name="brake_line.p[11]" valueReference="121" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa" nominal="1000000"/>
     </ScalarVariable>
     <!-- index 123 -->
-    <ScalarVariable name="brake_line.q[3]" valueReference="122" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s" nominal="1e-5"/>
+    <ScalarVariable name="brake_line.p[12]" valueReference="122" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa" nominal="1000000"/>
     </ScalarVariable>
     <!-- index 124 -->
-    <ScalarVariable name="brake_line.q[4]" valueReference="123" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s" nominal="1e-5"/>
+    <ScalarVariable name="brake_line.p[13]" valueReference="123" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa" nominal="1000000"/>
     </ScalarVariable>
     <!-- index 125 -->
-    <ScalarVariable name="brake_line.q[5]" valueReference="124" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s" nominal="1e-5"/>
+    <ScalarVariable name="brake_line.p[14]" valueReference="124" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa" nominal="1000000"/>
     </ScalarVariable>
     <!-- index 126 -->
-    <ScalarVariable name="brake_line.q[6]" valueReference="125" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s" nominal="1e-5"/>
+    <ScalarVariable name="brake_line.p[15]" valueReference="125" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa" nominal="1000000"/>
     </ScalarVariable>
     <!-- index 127 -->
-    <ScalarVariable name="brake_line.q[7]" valueReference="126" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s" nominal="1e-5"/>
+    <ScalarVariable name="brake_line.p[16]" valueReference="126" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa" nominal="1000000"/>
     </ScalarVariable>
     <!-- index 128 -->
-    <ScalarVariable name="brake_line.q[8]" valueReference="127" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="brake_line.q[1]" valueReference="127" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s" nominal="1e-5"/>
     </ScalarVariable>
     <!-- index 129 -->
-    <ScalarVariable name="brake_line.q[9]" valueReference="128" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="brake_line.q[2]" valueReference="128" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s" nominal="1e-5"/>
     </ScalarVariable>
     <!-- index 130 -->
-    <ScalarVariable name="brake_line.q[10]" valueReference="129" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="brake_line.q[3]" valueReference="129" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s" nominal="1e-5"/>
     </ScalarVariable>
     <!-- index 131 -->
-    <ScalarVariable name="brake_line.q[11]" valueReference="130" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="brake_line.q[4]" valueReference="130" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s" nominal="1e-5"/>
     </ScalarVariable>
     <!-- index 132 -->
-    <ScalarVariable name="brake_line.q[12]" valueReference="131" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="brake_line.q[5]" valueReference="131" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s" nominal="1e-5"/>
     </ScalarVariable>
     <!-- index 133 -->
-    <ScalarVariable name="brake_line.q[13]" valueReference="132" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="brake_line.q[6]" valueReference="132" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s" nominal="1e-5"/>
     </ScalarVariable>
     <!-- index 134 -->
-    <ScalarVariable name="brake_line.q[14]" valueReference="133" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="brake_line.q[7]" valueReference="133" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s" nominal="1e-5"/>
     </ScalarVariable>
     <!-- index 135 -->
-    <ScalarVariable name="brake_line.q[15]" valueReference="134" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="brake_line.q[8]" valueReference="134" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s" nominal="1e-5"/>
     </ScalarVariable>
     <!-- index 136 -->
-    <ScalarVariable name="brake_line.q[16]" valueReference="135" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="brake_line.q[9]" valueReference="135" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s" nominal="1e-5"/>
     </ScalarVariable>
     <!-- index 137 -->
-    <ScalarVariable name="return_line.p[0]" valueReference="136" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa" nominal="100000"/>
+    <ScalarVariable name="brake_line.q[10]" valueReference="136" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s" nominal="1e-5"/>
     </ScalarVariable>
     <!-- index 138 -->
-    <ScalarVariable name="return_line.p[1]" valueReference="137" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa" nominal="100000"/>
+    <ScalarVariable name="brake_line.q[11]" valueReference="137" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s" nominal="1e-5"/>
     </ScalarVariable>
     <!-- index 139 -->
-    <ScalarVariable name="return_line.p[2]" valueReference="138" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa" nominal="100000"/>
+    <ScalarVariable name="brake_line.q[12]" valueReference="138" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s" nominal="1e-5"/>
     </ScalarVariable>
     <!-- index 140 -->
-    <ScalarVariable name="return_line.p[3]" valueReference="139" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa" nominal="100000"/>
+    <ScalarVariable name="brake_line.q[13]" valueReference="139" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s" nominal="1e-5"/>
     </ScalarVariable>
     <!-- index 141 -->
-    <ScalarVariable name="return_line.p[4]" valueReference="140" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa" nominal="100000"/>
+    <ScalarVariable name="brake_line.q[14]" valueReference="140" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s" nominal="1e-5"/>
     </ScalarVariable>
     <!-- index 142 -->
-    <ScalarVariable name="return_line.p[5]" valueReference="141" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa" nominal="100000"/>
+    <ScalarVariable name="brake_line.q[15]" valueReference="141" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s" nominal="1e-5"/>
     </ScalarVariable>
     <!-- index 143 -->
-    <ScalarVariable name="return_line.p[6]" valueReference="142" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa" nominal="100000"/>
+    <ScalarVariable name="brake_line.q[16]" valueReference="142" description="brake-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s" nominal="1e-5"/>
     </ScalarVariable>
     <!-- index 144 -->
-    <ScalarVariable name="return_line.p[7]" valueReference="143" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="return_line.p[0]" valueReference="143" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa" nominal="100000"/>
     </ScalarVariable>
     <!-- index 145 -->
-    <ScalarVariable name="return_line.p[8]" valueReference="144" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="return_line.p[1]" valueReference="144" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa" nominal="100000"/>
     </ScalarVariable>
     <!-- index 146 -->
-    <ScalarVariable name="return_line.p[9]" valueReference="145" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="return_line.p[2]" valueReference="145" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa" nominal="100000"/>
     </ScalarVariable>
     <!-- index 147 -->
-    <ScalarVariable name="return_line.p[10]" valueReference="146" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="return_line.p[3]" valueReference="146" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa" nominal="100000"/>
     </ScalarVariable>
     <!-- index 148 -->
-    <ScalarVariable name="return_line.p[11]" valueReference="147" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="return_line.p[4]" valueReference="147" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa" nominal="100000"/>
     </ScalarVariable>
     <!-- index 149 -->
-    <ScalarVariable name="return_line.p[12]" valueReference="148" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="return_line.p[5]" valueReference="148" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa" nominal="100000"/>
     </ScalarVariable>
     <!-- index 150 -->
-    <ScalarVariable name="return_line.p[13]" valueReference="149" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="return_line.p[6]" valueReference="149" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa" nominal="100000"/>
     </ScalarVariable>
     <!-- index 151 -->
-    <ScalarVariable name="return_line.p[14]" valueReference="150" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="return_line.p[7]" valueReference="150" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa" nominal="100000"/>
     </ScalarVariable>
     <!-- index 152 -->
-    <ScalarVariable name="return_line.p[15]" valueReference="151" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="return_line.p[8]" valueReference="151" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa" nominal="100000"/>
     </ScalarVariable>
     <!-- index 153 -->
-    <ScalarVariable name="return_line.p[16]" valueReference="152" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="return_line.p[9]" valueReference="152" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa" nominal="100000"/>
     </ScalarVariable>
     <!-- index 154 -->
-    <ScalarVariable name="return_line.q[1]" valueReference="153" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s" nominal="1e-6"/>
+    <ScalarVariable name="return_line.p[10]" valueReference="153" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa" nominal="100000"/>
     </ScalarVariable>
     <!-- index 155 -->
-    <ScalarVariable name="return_line.q[2]" valueReference="154" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s" nominal="1e-6"/>
+    <ScalarVariable name="return_line.p[11]" valueReference="154" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa" nominal="100000"/>
     </ScalarVariable>
     <!-- index 156 -->
-    <ScalarVariable name="return_line.q[3]" valueReference="155" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s" nominal="1e-6"/>
+    <ScalarVariable name="return_line.p[12]" valueReference="155" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa" nominal="100000"/>
     </ScalarVariable>
     <!-- index 157 -->
-    <ScalarVariable name="return_line.q[4]" valueReference="156" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s" nominal="1e-6"/>
+    <ScalarVariable name="return_line.p[13]" valueReference="156" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa" nominal="100000"/>
     </ScalarVariable>
     <!-- index 158 -->
-    <ScalarVariable name="return_line.q[5]" valueReference="157" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s" nominal="1e-6"/>
+    <ScalarVariable name="return_line.p[14]" valueReference="157" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa" nominal="100000"/>
     </ScalarVariable>
     <!-- index 159 -->
-    <ScalarVariable name="return_line.q[6]" valueReference="158" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s" nominal="1e-6"/>
+    <ScalarVariable name="return_line.p[15]" valueReference="158" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa" nominal="100000"/>
     </ScalarVariable>
     <!-- index 160 -->
-    <ScalarVariable name="return_line.q[7]" valueReference="159" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s" nominal="1e-6"/>
+    <ScalarVariable name="return_line.p[16]" valueReference="159" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa" nominal="100000"/>
     </ScalarVariable>
     <!-- index 161 -->
-    <ScalarVariable name="return_line.q[8]" valueReference="160" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="return_line.q[1]" valueReference="160" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s" nominal="1e-6"/>
     </ScalarVariable>
     <!-- index 162 -->
-    <ScalarVariable name="return_line.q[9]" valueReference="161" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="return_line.q[2]" valueReference="161" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s" nominal="1e-6"/>
     </ScalarVariable>
     <!-- index 163 -->
-    <ScalarVariable name="return_line.q[10]" valueReference="162" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="return_line.q[3]" valueReference="162" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s" nominal="1e-6"/>
     </ScalarVariable>
     <!-- index 164 -->
-    <ScalarVariable name="return_line.q[11]" valueReference="163" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="return_line.q[4]" valueReference="163" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s" nominal="1e-6"/>
     </ScalarVariable>
     <!-- index 165 -->
-    <ScalarVariable name="return_line.q[12]" valueReference="164" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="return_line.q[5]" valueReference="164" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s" nominal="1e-6"/>
     </ScalarVariable>
     <!-- index 166 -->
-    <ScalarVariable name="return_line.q[13]" valueReference="165" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="return_line.q[6]" valueReference="165" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s" nominal="1e-6"/>
     </ScalarVariable>
     <!-- index 167 -->
-    <ScalarVariable name="return_line.q[14]" valueReference="166" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="return_line.q[7]" valueReference="166" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s" nominal="1e-6"/>
     </ScalarVariable>
     <!-- index 168 -->
-    <ScalarVariable name="return_line.q[15]" valueReference="167" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="return_line.q[8]" valueReference="167" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s" nominal="1e-6"/>
     </ScalarVariable>
     <!-- index 169 -->
-    <ScalarVariable name="return_line.q[16]" valueReference="168" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="return_line.q[9]" valueReference="168" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s" nominal="1e-6"/>
     </ScalarVariable>
     <!-- index 170 -->
-    <ScalarVariable name="der(torque_motor.theta)" valueReference="169" description="time derivative of torque_motor.theta" causality="local" variability="continuous" initial="calculated">
-      <Real unit="rad/s" derivative="94"/>
+    <ScalarVariable name="return_line.q[10]" valueReference="169" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s" nominal="1e-6"/>
     </ScalarVariable>
     <!-- index 171 -->
-    <ScalarVariable name="der(torque_motor.omega)" valueReference="170" description="time derivative of torque_motor.omega" causality="local" variability="continuous" initial="calculated">
-      <Real unit="rad/s2" derivative="95"/>
+    <ScalarVariable name="return_line.q[11]" valueReference="170" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s" nominal="1e-6"/>
     </ScalarVariable>
     <!-- index 172 -->
-    <ScalarVariable name="der(jet_pipe.p_L)" valueReference="171" description="time derivative of jet_pipe.p_L" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa/s" derivative="96"/>
+    <ScalarVariable name="return_line.q[12]" valueReference="171" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s" nominal="1e-6"/>
     </ScalarVariable>
     <!-- index 173 -->
-    <ScalarVariable name="der(spool.x)" valueReference="172" description="time derivative of spool.x" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m/s" derivative="97"/>
+    <ScalarVariable name="return_line.q[13]" valueReference="172" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s" nominal="1e-6"/>
     </ScalarVariable>
     <!-- index 174 -->
-    <ScalarVariable name="der(spool.v)" valueReference="173" description="time derivative of spool.v" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m/s2" derivative="98"/>
+    <ScalarVariable name="return_line.q[14]" valueReference="173" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s" nominal="1e-6"/>
     </ScalarVariable>
     <!-- index 175 -->
-    <ScalarVariable name="der(actuator.y)" valueReference="174" description="time derivative of actuator.y" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m/s" derivative="99"/>
+    <ScalarVariable name="return_line.q[15]" valueReference="174" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s" nominal="1e-6"/>
     </ScalarVariable>
     <!-- index 176 -->
-    <ScalarVariable name="der(actuator.v)" valueReference="175" description="time derivative of actuator.v" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m/s2" derivative="100"/>
+    <ScalarVariable name="return_line.q[16]" valueReference="175" description="return-line segment flows, q[k] from node k-1 to node k" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s" nominal="1e-6"/>
     </ScalarVariable>
     <!-- index 177 -->
-    <ScalarVariable name="der(relief_valve.x)" valueReference="176" description="time derivative of relief_valve.x" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m/s" derivative="101"/>
+    <ScalarVariable name="der(torque_motor.theta)" valueReference="176" description="time derivative of torque_motor.theta" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s" derivative="101"/>
     </ScalarVariable>
     <!-- index 178 -->
-    <ScalarVariable name="der(relief_valve.v)" valueReference="177" description="time derivative of relief_valve.v" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m/s2" derivative="102"/>
+    <ScalarVariable name="der(torque_motor.omega)" valueReference="177" description="time derivative of torque_motor.omega" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s2" derivative="102"/>
     </ScalarVariable>
     <!-- index 179 -->
-    <ScalarVariable name="der(relief_valve.p_cj)" valueReference="178" description="time derivative of relief_valve.p_cj" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(jet_pipe.p_L)" valueReference="178" description="time derivative of jet_pipe.p_L" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="103"/>
     </ScalarVariable>
     <!-- index 180 -->
-    <ScalarVariable name="der(brake_line.p[0])" valueReference="179" description="time derivative of brake_line.p[0]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa/s" derivative="104"/>
+    <ScalarVariable name="der(spool.x)" valueReference="179" description="time derivative of spool.x" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="104"/>
     </ScalarVariable>
     <!-- index 181 -->
-    <ScalarVariable name="der(brake_line.p[1])" valueReference="180" description="time derivative of brake_line.p[1]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa/s" derivative="105"/>
+    <ScalarVariable name="der(spool.v)" valueReference="180" description="time derivative of spool.v" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="105"/>
     </ScalarVariable>
     <!-- index 182 -->
-    <ScalarVariable name="der(brake_line.p[2])" valueReference="181" description="time derivative of brake_line.p[2]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa/s" derivative="106"/>
+    <ScalarVariable name="der(actuator.y)" valueReference="181" description="time derivative of actuator.y" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="106"/>
     </ScalarVariable>
     <!-- index 183 -->
-    <ScalarVariable name="der(brake_line.p[3])" valueReference="182" description="time derivative of brake_line.p[3]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa/s" derivative="107"/>
+    <ScalarVariable name="der(actuator.v)" valueReference="182" description="time derivative of actuator.v" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="107"/>
     </ScalarVariable>
     <!-- index 184 -->
-    <ScalarVariable name="der(brake_line.p[4])" valueReference="183" description="time derivative of brake_line.p[4]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa/s" derivative="108"/>
+    <ScalarVariable name="der(relief_valve.x)" valueReference="183" description="time derivative of relief_valve.x" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="108"/>
     </ScalarVariable>
     <!-- index 185 -->
-    <ScalarVariable name="der(brake_line.p[5])" valueReference="184" description="time derivative of brake_line.p[5]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa/s" derivative="109"/>
+    <ScalarVariable name="der(relief_valve.v)" valueReference="184" description="time derivative of relief_valve.v" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="109"/>
     </ScalarVariable>
     <!-- index 186 -->
-    <ScalarVariable name="der(brake_line.p[6])" valueReference="185" description="time derivative of brake_line.p[6]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(relief_valve.p_cj)" valueReference="185" description="time derivative of relief_valve.p_cj" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="110"/>
     </ScalarVariable>
     <!-- index 187 -->
-    <ScalarVariable name="der(brake_line.p[7])" valueReference="186" description="time derivative of brake_line.p[7]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(brake_line.p[0])" valueReference="186" description="time derivative of brake_line.p[0]" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="111"/>
     </ScalarVariable>
     <!-- index 188 -->
-    <ScalarVariable name="der(brake_line.p[8])" valueReference="187" description="time derivative of brake_line.p[8]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(brake_line.p[1])" valueReference="187" description="time derivative of brake_line.p[1]" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="112"/>
     </ScalarVariable>
     <!-- index 189 -->
-    <ScalarVariable name="der(brake_line.p[9])" valueReference="188" description="time derivative of brake_line.p[9]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(brake_line.p[2])" valueReference="188" description="time derivative of brake_line.p[2]" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="113"/>
     </ScalarVariable>
     <!-- index 190 -->
-    <ScalarVariable name="der(brake_line.p[10])" valueReference="189" description="time derivative of brake_line.p[10]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(brake_line.p[3])" valueReference="189" description="time derivative of brake_line.p[3]" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="114"/>
     </ScalarVariable>
     <!-- index 191 -->
-    <ScalarVariable name="der(brake_line.p[11])" valueReference="190" description="time derivative of brake_line.p[11]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(brake_line.p[4])" valueReference="190" description="time derivative of brake_line.p[4]" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="115"/>
     </ScalarVariable>
     <!-- index 192 -->
-    <ScalarVariable name="der(brake_line.p[12])" valueReference="191" description="time derivative of brake_line.p[12]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(brake_line.p[5])" valueReference="191" description="time derivative of brake_line.p[5]" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="116"/>
     </ScalarVariable>
     <!-- index 193 -->
-    <ScalarVariable name="der(brake_line.p[13])" valueReference="192" description="time derivative of brake_line.p[13]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(brake_line.p[6])" valueReference="192" description="time derivative of brake_line.p[6]" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="117"/>
     </ScalarVariable>
     <!-- index 194 -->
-    <ScalarVariable name="der(brake_line.p[14])" valueReference="193" description="time derivative of brake_line.p[14]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(brake_line.p[7])" valueReference="193" description="time derivative of brake_line.p[7]" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="118"/>
     </ScalarVariable>
     <!-- index 195 -->
-    <ScalarVariable name="der(brake_line.p[15])" valueReference="194" description="time derivative of brake_line.p[15]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(brake_line.p[8])" valueReference="194" description="time derivative of brake_line.p[8]" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="119"/>
     </ScalarVariable>
     <!-- index 196 -->
-    <ScalarVariable name="der(brake_line.p[16])" valueReference="195" description="time derivative of brake_line.p[16]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(brake_line.p[9])" valueReference="195" description="time derivative of brake_line.p[9]" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="120"/>
     </ScalarVariable>
     <!-- index 197 -->
-    <ScalarVariable name="der(brake_line.q[1])" valueReference="196" description="time derivative of brake_line.q[1]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s2" derivative="121"/>
+    <ScalarVariable name="der(brake_line.p[10])" valueReference="196" description="time derivative of brake_line.p[10]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa/s" derivative="121"/>
     </ScalarVariable>
     <!-- index 198 -->
-    <ScalarVariable name="der(brake_line.q[2])" valueReference="197" description="time derivative of brake_line.q[2]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s2" derivative="122"/>
+    <ScalarVariable name="der(brake_line.p[11])" valueReference="197" description="time derivative of brake_line.p[11]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa/s" derivative="122"/>
     </ScalarVariable>
     <!-- index 199 -->
-    <ScalarVariable name="der(brake_line.q[3])" valueReference="198" description="time derivative of brake_line.q[3]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s2" derivative="123"/>
+    <ScalarVariable name="der(brake_line.p[12])" valueReference="198" description="time derivative of brake_line.p[12]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa/s" derivative="123"/>
     </ScalarVariable>
     <!-- index 200 -->
-    <ScalarVariable name="der(brake_line.q[4])" valueReference="199" description="time derivative of brake_line.q[4]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s2" derivative="124"/>
+    <ScalarVariable name="der(brake_line.p[13])" valueReference="199" description="time derivative of brake_line.p[13]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa/s" derivative="124"/>
     </ScalarVariable>
     <!-- index 201 -->
-    <ScalarVariable name="der(brake_line.q[5])" valueReference="200" description="time derivative of brake_line.q[5]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s2" derivative="125"/>
+    <ScalarVariable name="der(brake_line.p[14])" valueReference="200" description="time derivative of brake_line.p[14]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa/s" derivative="125"/>
     </ScalarVariable>
     <!-- index 202 -->
-    <ScalarVariable name="der(brake_line.q[6])" valueReference="201" description="time derivative of brake_line.q[6]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s2" derivative="126"/>
+    <ScalarVariable name="der(brake_line.p[15])" valueReference="201" description="time derivative of brake_line.p[15]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa/s" derivative="126"/>
     </ScalarVariable>
     <!-- index 203 -->
-    <ScalarVariable name="der(brake_line.q[7])" valueReference="202" description="time derivative of brake_line.q[7]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s2" derivative="127"/>
+    <ScalarVariable name="der(brake_line.p[16])" valueReference="202" description="time derivative of brake_line.p[16]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa/s" derivative="127"/>
     </ScalarVariable>
     <!-- index 204 -->
-    <ScalarVariable name="der(brake_line.q[8])" valueReference="203" description="time derivative of brake_line.q[8]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(brake_line.q[1])" valueReference="203" description="time derivative of brake_line.q[1]" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s2" derivative="128"/>
     </ScalarVariable>
     <!-- index 205 -->
-    <ScalarVariable name="der(brake_line.q[9])" valueReference="204" description="time derivative of brake_line.q[9]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(brake_line.q[2])" valueReference="204" description="time derivative of brake_line.q[2]" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s2" derivative="129"/>
     </ScalarVariable>
     <!-- index 206 -->
-    <ScalarVariable name="der(brake_line.q[10])" valueReference="205" description="time derivative of brake_line.q[10]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(brake_line.q[3])" valueReference="205" description="time derivative of brake_line.q[3]" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s2" derivative="130"/>
     </ScalarVariable>
     <!-- index 207 -->
-    <ScalarVariable name="der(brake_line.q[11])" valueReference="206" description="time derivative of brake_line.q[11]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(brake_line.q[4])" valueReference="206" description="time derivative of brake_line.q[4]" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s2" derivative="131"/>
     </ScalarVariable>
     <!-- index 208 -->
-    <ScalarVariable name="der(brake_line.q[12])" valueReference="207" description="time derivative of brake_line.q[12]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(brake_line.q[5])" valueReference="207" description="time derivative of brake_line.q[5]" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s2" derivative="132"/>
     </ScalarVariable>
     <!-- index 209 -->
-    <ScalarVariable name="der(brake_line.q[13])" valueReference="208" description="time derivative of brake_line.q[13]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(brake_line.q[6])" valueReference="208" description="time derivative of brake_line.q[6]" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s2" derivative="133"/>
     </ScalarVariable>
     <!-- index 210 -->
-    <ScalarVariable name="der(brake_line.q[14])" valueReference="209" description="time derivative of brake_line.q[14]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(brake_line.q[7])" valueReference="209" description="time derivative of brake_line.q[7]" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s2" derivative="134"/>
     </ScalarVariable>
     <!-- index 211 -->
-    <ScalarVariable name="der(brake_line.q[15])" valueReference="210" description="time derivative of brake_line.q[15]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(brake_line.q[8])" valueReference="210" description="time derivative of brake_line.q[8]" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s2" derivative="135"/>
     </ScalarVariable>
     <!-- index 212 -->
-    <ScalarVariable name="der(brake_line.q[16])" valueReference="211" description="time derivative of brake_line.q[16]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(brake_line.q[9])" valueReference="211" description="time derivative of brake_line.q[9]" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s2" derivative="136"/>
     </ScalarVariable>
     <!-- index 213 -->
-    <ScalarVariable name="der(return_line.p[0])" valueReference="212" description="time derivative of return_line.p[0]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa/s" derivative="137"/>
+    <ScalarVariable name="der(brake_line.q[10])" valueReference="212" description="time derivative of brake_line.q[10]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s2" derivative="137"/>
     </ScalarVariable>
     <!-- index 214 -->
-    <ScalarVariable name="der(return_line.p[1])" valueReference="213" description="time derivative of return_line.p[1]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa/s" derivative="138"/>
+    <ScalarVariable name="der(brake_line.q[11])" valueReference="213" description="time derivative of brake_line.q[11]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s2" derivative="138"/>
     </ScalarVariable>
     <!-- index 215 -->
-    <ScalarVariable name="der(return_line.p[2])" valueReference="214" description="time derivative of return_line.p[2]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa/s" derivative="139"/>
+    <ScalarVariable name="der(brake_line.q[12])" valueReference="214" description="time derivative of brake_line.q[12]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s2" derivative="139"/>
     </ScalarVariable>
     <!-- index 216 -->
-    <ScalarVariable name="der(return_line.p[3])" valueReference="215" description="time derivative of return_line.p[3]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa/s" derivative="140"/>
+    <ScalarVariable name="der(brake_line.q[13])" valueReference="215" description="time derivative of brake_line.q[13]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s2" derivative="140"/>
     </ScalarVariable>
     <!-- index 217 -->
-    <ScalarVariable name="der(return_line.p[4])" valueReference="216" description="time derivative of return_line.p[4]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa/s" derivative="141"/>
+    <ScalarVariable name="der(brake_line.q[14])" valueReference="216" description="time derivative of brake_line.q[14]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s2" derivative="141"/>
     </ScalarVariable>
     <!-- index 218 -->
-    <ScalarVariable name="der(return_line.p[5])" valueReference="217" description="time derivative of return_line.p[5]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa/s" derivative="142"/>
+    <ScalarVariable name="der(brake_line.q[15])" valueReference="217" description="time derivative of brake_line.q[15]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s2" derivative="142"/>
     </ScalarVariable>
     <!-- index 219 -->
-    <ScalarVariable name="der(return_line.p[6])" valueReference="218" description="time derivative of return_line.p[6]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="Pa/s" derivative="143"/>
+    <ScalarVariable name="der(brake_line.q[16])" valueReference="218" description="time derivative of brake_line.q[16]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s2" derivative="143"/>
     </ScalarVariable>
     <!-- index 220 -->
-    <ScalarVariable name="der(return_line.p[7])" valueReference="219" description="time derivative of return_line.p[7]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(return_line.p[0])" valueReference="219" description="time derivative of return_line.p[0]" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="144"/>
     </ScalarVariable>
     <!-- index 221 -->
-    <ScalarVariable name="der(return_line.p[8])" valueReference="220" description="time derivative of return_line.p[8]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(return_line.p[1])" valueReference="220" description="time derivative of return_line.p[1]" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="145"/>
     </ScalarVariable>
     <!-- index 222 -->
-    <ScalarVariable name="der(return_line.p[9])" valueReference="221" description="time derivative of return_line.p[9]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(return_line.p[2])" valueReference="221" description="time derivative of return_line.p[2]" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="146"/>
     </ScalarVariable>
     <!-- index 223 -->
-    <ScalarVariable name="der(return_line.p[10])" valueReference="222" description="time derivative of return_line.p[10]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(return_line.p[3])" valueReference="222" description="time derivative of return_line.p[3]" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="147"/>
     </ScalarVariable>
     <!-- index 224 -->
-    <ScalarVariable name="der(return_line.p[11])" valueReference="223" description="time derivative of return_line.p[11]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(return_line.p[4])" valueReference="223" description="time derivative of return_line.p[4]" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="148"/>
     </ScalarVariable>
     <!-- index 225 -->
-    <ScalarVariable name="der(return_line.p[12])" valueReference="224" description="time derivative of return_line.p[12]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(return_line.p[5])" valueReference="224" description="time derivative of return_line.p[5]" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="149"/>
     </ScalarVariable>
     <!-- index 226 -->
-    <ScalarVariable name="der(return_line.p[13])" valueReference="225" description="time derivative of return_line.p[13]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(return_line.p[6])" valueReference="225" description="time derivative of return_line.p[6]" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="150"/>
     </ScalarVariable>
     <!-- index 227 -->
-    <ScalarVariable name="der(return_line.p[14])" valueReference="226" description="time derivative of return_line.p[14]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(return_line.p[7])" valueReference="226" description="time derivative of return_line.p[7]" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="151"/>
     </ScalarVariable>
     <!-- index 228 -->
-    <ScalarVariable name="der(return_line.p[15])" valueReference="227" description="time derivative of return_line.p[15]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(return_line.p[8])" valueReference="227" description="time derivative of return_line.p[8]" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="152"/>
     </ScalarVariable>
     <!-- index 229 -->
-    <ScalarVariable name="der(return_line.p[16])" valueReference="228" description="time derivative of return_line.p[16]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(return_line.p[9])" valueReference="228" description="time derivative of return_line.p[9]" causality="local" variability="continuous" initial="calculated">
       <Real unit="Pa/s" derivative="153"/>
     </ScalarVariable>
     <!-- index 230 -->
-    <ScalarVariable name="der(return_line.q[1])" valueReference="229" description="time derivative of return_line.q[1]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s2" derivative="154"/>
+    <ScalarVariable name="der(return_line.p[10])" valueReference="229" description="time derivative of return_line.p[10]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa/s" derivative="154"/>
     </ScalarVariable>
     <!-- index 231 -->
-    <ScalarVariable name="der(return_line.q[2])" valueReference="230" description="time derivative of return_line.q[2]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s2" derivative="155"/>
+    <ScalarVariable name="der(return_line.p[11])" valueReference="230" description="time derivative of return_line.p[11]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa/s" derivative="155"/>
     </ScalarVariable>
     <!-- index 232 -->
-    <ScalarVariable name="der(return_line.q[3])" valueReference="231" description="time derivative of return_line.q[3]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s2" derivative="156"/>
+    <ScalarVariable name="der(return_line.p[12])" valueReference="231" description="time derivative of return_line.p[12]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa/s" derivative="156"/>
     </ScalarVariable>
     <!-- index 233 -->
-    <ScalarVariable name="der(return_line.q[4])" valueReference="232" description="time derivative of return_line.q[4]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s2" derivative="157"/>
+    <ScalarVariable name="der(return_line.p[13])" valueReference="232" description="time derivative of return_line.p[13]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa/s" derivative="157"/>
     </ScalarVariable>
     <!-- index 234 -->
-    <ScalarVariable name="der(return_line.q[5])" valueReference="233" description="time derivative of return_line.q[5]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s2" derivative="158"/>
+    <ScalarVariable name="der(return_line.p[14])" valueReference="233" description="time derivative of return_line.p[14]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa/s" derivative="158"/>
     </ScalarVariable>
     <!-- index 235 -->
-    <ScalarVariable name="der(return_line.q[6])" valueReference="234" description="time derivative of return_line.q[6]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s2" derivative="159"/>
+    <ScalarVariable name="der(return_line.p[15])" valueReference="234" description="time derivative of return_line.p[15]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa/s" derivative="159"/>
     </ScalarVariable>
     <!-- index 236 -->
-    <ScalarVariable name="der(return_line.q[7])" valueReference="235" description="time derivative of return_line.q[7]" causality="local" variability="continuous" initial="calculated">
-      <Real unit="m3/s2" derivative="160"/>
+    <ScalarVariable name="der(return_line.p[16])" valueReference="235" description="time derivative of return_line.p[16]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="Pa/s" derivative="160"/>
     </ScalarVariable>
     <!-- index 237 -->
-    <ScalarVariable name="der(return_line.q[8])" valueReference="236" description="time derivative of return_line.q[8]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(return_line.q[1])" valueReference="236" description="time derivative of return_line.q[1]" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s2" derivative="161"/>
     </ScalarVariable>
     <!-- index 238 -->
-    <ScalarVariable name="der(return_line.q[9])" valueReference="237" description="time derivative of return_line.q[9]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(return_line.q[2])" valueReference="237" description="time derivative of return_line.q[2]" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s2" derivative="162"/>
     </ScalarVariable>
     <!-- index 239 -->
-    <ScalarVariable name="der(return_line.q[10])" valueReference="238" description="time derivative of return_line.q[10]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(return_line.q[3])" valueReference="238" description="time derivative of return_line.q[3]" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s2" derivative="163"/>
     </ScalarVariable>
     <!-- index 240 -->
-    <ScalarVariable name="der(return_line.q[11])" valueReference="239" description="time derivative of return_line.q[11]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(return_line.q[4])" valueReference="239" description="time derivative of return_line.q[4]" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s2" derivative="164"/>
     </ScalarVariable>
     <!-- index 241 -->
-    <ScalarVariable name="der(return_line.q[12])" valueReference="240" description="time derivative of return_line.q[12]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(return_line.q[5])" valueReference="240" description="time derivative of return_line.q[5]" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s2" derivative="165"/>
     </ScalarVariable>
     <!-- index 242 -->
-    <ScalarVariable name="der(return_line.q[13])" valueReference="241" description="time derivative of return_line.q[13]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(return_line.q[6])" valueReference="241" description="time derivative of return_line.q[6]" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s2" derivative="166"/>
     </ScalarVariable>
     <!-- index 243 -->
-    <ScalarVariable name="der(return_line.q[14])" valueReference="242" description="time derivative of return_line.q[14]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(return_line.q[7])" valueReference="242" description="time derivative of return_line.q[7]" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s2" derivative="167"/>
     </ScalarVariable>
     <!-- index 244 -->
-    <ScalarVariable name="der(return_line.q[15])" valueReference="243" description="time derivative of return_line.q[15]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(return_line.q[8])" valueReference="243" description="time derivative of return_line.q[8]" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s2" derivative="168"/>
     </ScalarVariable>
     <!-- index 245 -->
-    <ScalarVariable name="der(return_line.q[16])" valueReference="244" description="time derivative of return_line.q[16]" causality="local" variability="continuous" initial="calculated">
+    <ScalarVariable name="der(return_line.q[9])" valueReference="244" description="time derivative of return_line.q[9]" causality="local" variability="continuous" initial="calculated">
       <Real unit="m3/s2" derivative="169"/>
+    </ScalarVariable>
+    <!-- index 246 -->
+    <ScalarVariable name="der(return_line.q[10])" valueReference="245" description="time derivative of return_line.q[10]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s2" derivative="170"/>
+    </ScalarVariable>
+    <!-- index 247 -->
+    <ScalarVariable name="der(return_line.q[11])" valueReference="246" description="time derivative of return_line.q[11]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s2" derivative="171"/>
+    </ScalarVariable>
+    <!-- index 248 -->
+    <ScalarVariable name="der(return_line.q[12])" valueReference="247" description="time derivative of return_line.q[12]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s2" derivative="172"/>
+    </ScalarVariable>
+    <!-- index 249 -->
+    <ScalarVariable name="der(return_line.q[13])" valueReference="248" description="time derivative of return_line.q[13]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s2" derivative="173"/>
+    </ScalarVariable>
+    <!-- index 250 -->
+    <ScalarVariable name="der(return_line.q[14])" valueReference="249" description="time derivative of return_line.q[14]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s2" derivative="174"/>
+    </ScalarVariable>
+    <!-- index 251 -->
+    <ScalarVariable name="der(return_line.q[15])" valueReference="250" description="time derivative of return_line.q[15]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s2" derivative="175"/>
+    </ScalarVariable>
+    <!-- index 252 -->
+    <ScalarVariable name="der(return_line.q[16])" valueReference="251" description="time derivative of return_line.q[16]" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m3/s2" derivative="176"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="4" dependencies="105 106 107 108 109 110 111 112 113 114 115 116 117 118 119 120" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="5" dependencies="104" dependenciesKind="dependent"/>
-      <Unknown index="6" dependencies="137" dependenciesKind="dependent"/>
-      <Unknown index="7" dependencies="138 139 140 141 142 143 144 145 146 147 148 149 150 151 152 153" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="8" dependencies="96" dependenciesKind="dependent"/>
-      <Unknown index="9" dependencies="97" dependenciesKind="dependent"/>
-      <Unknown index="10" dependencies="94" dependenciesKind="dependent"/>
-      <Unknown index="11" dependencies="99" dependenciesKind="dependent"/>
-      <Unknown index="12" dependencies="100" dependenciesKind="dependent"/>
-      <Unknown index="13" dependencies="2 97 104 137" dependenciesKind="dependent dependent dependent dependent"/>
-      <Unknown index="14" dependencies="101 138 139 140 141 142 143 144 145 146 147 148 149 150 151 152 153" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-      <Unknown index="15" dependencies="101" dependenciesKind="dependent"/>
-      <Unknown index="16" dependencies="2 97 104 137" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="4" dependencies="112 113 114 115 116 117 118 119 120 121 122 123 124 125 126 127" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="5" dependencies="111" dependenciesKind="dependent"/>
+      <Unknown index="6" dependencies="144" dependenciesKind="dependent"/>
+      <Unknown index="7" dependencies="145 146 147 148 149 150 151 152 153 154 155 156 157 158 159 160" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="8" dependencies="103" dependenciesKind="dependent"/>
+      <Unknown index="9" dependencies="104" dependenciesKind="dependent"/>
+      <Unknown index="10" dependencies="101" dependenciesKind="dependent"/>
+      <Unknown index="11" dependencies="106" dependenciesKind="dependent"/>
+      <Unknown index="12" dependencies="107" dependenciesKind="dependent"/>
+      <Unknown index="13" dependencies="2 104 111 144" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="14" dependencies="108 145 146 147 148 149 150 151 152 153 154 155 156 157 158 159 160" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="15" dependencies="108" dependenciesKind="dependent"/>
+      <Unknown index="16" dependencies="2 104 111 144" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="98" dependencies=""/>
     </Outputs>
     <Derivatives>
-      <Unknown index="170"/>
-      <Unknown index="171"/>
-      <Unknown index="172"/>
-      <Unknown index="173"/>
-      <Unknown index="174"/>
-      <Unknown index="175"/>
-      <Unknown index="176"/>
       <Unknown index="177"/>
       <Unknown index="178"/>
       <Unknown index="179"/>
@@ -1186,6 +1221,13 @@
       <Unknown index="243"/>
       <Unknown index="244"/>
       <Unknown index="245"/>
+      <Unknown index="246"/>
+      <Unknown index="247"/>
+      <Unknown index="248"/>
+      <Unknown index="249"/>
+      <Unknown index="250"/>
+      <Unknown index="251"/>
+      <Unknown index="252"/>
     </Derivatives>
     <InitialUnknowns>
       <Unknown index="4"/>
@@ -1201,10 +1243,6 @@
       <Unknown index="14"/>
       <Unknown index="15"/>
       <Unknown index="16"/>
-      <Unknown index="94"/>
-      <Unknown index="95"/>
-      <Unknown index="96"/>
-      <Unknown index="97"/>
       <Unknown index="98"/>
       <Unknown index="99"/>
       <Unknown index="100"/>
@@ -1353,6 +1391,13 @@
       <Unknown index="243"/>
       <Unknown index="244"/>
       <Unknown index="245"/>
+      <Unknown index="246"/>
+      <Unknown index="247"/>
+      <Unknown index="248"/>
+      <Unknown index="249"/>
+      <Unknown index="250"/>
+      <Unknown index="251"/>
+      <Unknown index="252"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

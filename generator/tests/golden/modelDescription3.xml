@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="BrakePressureServoValve" instantiationToken="{3576cee4-99d8-cca8-52ed-c20e093c4477}" description="Two-stage jet-pipe brake pressure servo valve (TSBPSV) with brake actuator, brake and return lines and DBD relief valve (Zhang et al., Processes 2021, 9, 979)" version="0.1.0" generationTool="brake-pressure-servo-valve build.rs" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="BrakePressureServoValve" instantiationToken="{31d35493-04e4-229f-24df-55126489767b}" description="Two-stage jet-pipe brake pressure servo valve (TSBPSV) with brake actuator, brake and return lines and DBD relief valve (Zhang et al., Processes 2021, 9, 979)" version="0.1.0" generationTool="brake-pressure-servo-valve build.rs" variableNamingConvention="structured">
   <ModelExchange modelIdentifier="BrakePressureServoValve" needsCompletedIntegratorStep="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true"/>
   <CoSimulation modelIdentifier="BrakePressureServoValve" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="1" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" hasEventMode="false"/>
   <UnitDefinitions>
@@ -34,6 +34,9 @@
     <Unit name="Pa">
       <BaseUnit kg="1" m="-1" s="-2"/>
       <DisplayUnit name="MPa" factor="1e-6"/>
+    </Unit>
+    <Unit name="Pa.s/m3">
+      <BaseUnit kg="1" m="-4" s="-1"/>
     </Unit>
     <Unit name="Pa/s">
       <BaseUnit kg="1" m="-1" s="-3"/>
@@ -86,11 +89,19 @@
     <Unit name="rad/s2">
       <BaseUnit s="-2" rad="1"/>
     </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+      <DisplayUnit name="ms" factor="1000"/>
+    </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
     <EnumerationType name="ValveType" description="Which power stage is simulated">
       <Item name="TSBPSV" value="1" description="two-stage valve with feedback channels at both spool ends (Eq 5)"/>
       <Item name="prototype" value="2" description="prototype valve with feedback spring, no end feedback channels (Eq 17)"/>
+    </EnumerationType>
+    <EnumerationType name="LoadType" description="What is at the far end of the brake line">
+      <Item name="rig" value="1" description="the paper&apos;s test rig: the brake actuator (Eq 8-9) at the end of the lumped brake line, F_load the force of a coupled brake model on its piston"/>
+      <Item name="port" value="2" description="a hydraulic port: the brake line is a transmission line (delay brake_port.T, impedance brake_port.Zc) ending at the importer&apos;s brake model, which answers p = c - Zc*q"/>
     </EnumerationType>
     <EnumerationType name="CommunicationPoints" description="How the integrator treats a communication point at which the inputs go on as they were">
       <Item name="interpolate" value="1" description="step past it at the size the error control chooses and report it from the dense output (order 3)"/>
@@ -108,7 +119,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="3" tolerance="1e-6" stepSize="0.001"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="245" causality="independent" variability="continuous" description="simulation time"/>
+    <Float64 name="time" valueReference="252" causality="independent" variability="continuous" description="simulation time"/>
     <Float64 name="current" valueReference="0" description="torque-motor control current (Eq 1)" causality="input" variability="continuous" unit="A" displayUnit="mA" min="-1" max="1" nominal="0.04" start="0"/>
     <Float64 name="p_supply" valueReference="1" description="supply pressure at port P (ideal source, Table 3)" causality="input" variability="continuous" unit="Pa" displayUnit="MPa" min="0" max="35000000" nominal="15000000" start="15000000"/>
     <Float64 name="F_load" valueReference="2" description="external force on the brake piston against its stroke (Eq 9), from a coupled brake model" causality="input" variability="continuous" unit="N" nominal="1000" start="0"/>
@@ -202,79 +213,87 @@
     <Int32 name="solver.max_steps" valueReference="90" description="largest number of integrator step attempts within one communication step; beyond it the step fails (fmi3Discard); tunable" causality="parameter" variability="tunable" min="1" max="100000000" start="500000"/>
     <Int32 name="return_line.segments" valueReference="91" description="number of lumped segments of the return line" causality="parameter" variability="fixed" min="1" max="16" start="4"/>
     <Int32 name="brake_line.segments" valueReference="92" description="number of lumped segments of the brake line" causality="parameter" variability="fixed" min="1" max="16" start="4"/>
-    <Float64 name="torque_motor.theta" valueReference="93" description="armature / jet-pipe deflection angle (Eq 2)" causality="local" variability="continuous" initial="calculated" unit="rad" nominal="0.001"/>
-    <Float64 name="torque_motor.omega" valueReference="94" description="armature angular velocity (Eq 2)" causality="local" variability="continuous" initial="calculated" unit="rad/s" nominal="1"/>
-    <Float64 name="jet_pipe.p_L" valueReference="95" description="jet-pipe amplifier load pressure pL (Eq 4)" causality="local" variability="continuous" initial="calculated" unit="Pa" nominal="1000000"/>
-    <Float64 name="spool.x" valueReference="96" description="power-spool displacement xv (prototype: xc, Eq 17), positive opens P1 to B (Eq 5)" causality="local" variability="continuous" initial="calculated" unit="m" nominal="1e-5"/>
-    <Float64 name="spool.v" valueReference="97" description="power-spool velocity (Eq 5, 17)" causality="local" variability="continuous" initial="calculated" unit="m/s" nominal="0.01"/>
-    <Float64 name="actuator.y" valueReference="98" description="brake piston displacement (Eq 9)" causality="local" variability="continuous" initial="calculated" unit="m" nominal="0.001"/>
-    <Float64 name="actuator.v" valueReference="99" description="brake piston velocity (Eq 9)" causality="local" variability="continuous" initial="calculated" unit="m/s" nominal="0.01"/>
-    <Float64 name="relief_valve.x" valueReference="100" description="relief valve cone lift xj (Eq 13)" causality="local" variability="continuous" initial="calculated" unit="m" nominal="1e-5"/>
-    <Float64 name="relief_valve.v" valueReference="101" description="relief valve cone velocity (Eq 13)" causality="local" variability="continuous" initial="calculated" unit="m/s" nominal="0.01"/>
-    <Float64 name="relief_valve.p_cj" valueReference="102" description="relief valve control chamber pressure pcj (Eq 12)" causality="local" variability="continuous" initial="calculated" unit="Pa" nominal="100000"/>
-    <Float64 name="brake_line.p" valueReference="103" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated" unit="Pa" nominal="1000000">
+    <Enumeration name="load" valueReference="93" description="far end of the brake line: 1 = rig (the actuator of Eq 8-9, F_load its input), 2 = port (transmission line to the importer&apos;s brake model: brake_port.p, brake_port.q in, brake_port.c out)" causality="parameter" variability="fixed" declaredType="LoadType" start="1"/>
+    <Float64 name="brake_line.p_wave" valueReference="94" description="gauge pressure at which the port&apos;s transmission line takes the oil&apos;s effective bulk modulus for its wave speed and impedance (load = port)" causality="parameter" variability="fixed" unit="Pa" displayUnit="MPa" min="0" max="35000000" start="5000000"/>
+    <Float64 name="brake_port.p" valueReference="95" description="gauge pressure at the brake&apos;s inlet, from the importer&apos;s brake model (load = port; ignored for rig)" causality="input" variability="continuous" unit="Pa" displayUnit="MPa" min="-100000" max="100000000" nominal="10000000" start="0"/>
+    <Float64 name="brake_port.q" valueReference="96" description="flow from the brake line into the brake, from the importer&apos;s brake model (load = port; ignored for rig)" causality="input" variability="continuous" unit="m3/s" displayUnit="L/min" min="-0.01" max="0.01" nominal="1e-5" start="0"/>
+    <Float64 name="brake_port.c" valueReference="97" description="wave the brake line delivers at the brake end: the brake&apos;s inlet pressure is p = c - Zc*q (load = port; 0 for rig)" causality="output" variability="continuous" unit="Pa" displayUnit="MPa" nominal="10000000"/>
+    <Float64 name="brake_port.Zc" valueReference="98" description="characteristic impedance of the brake line as a transmission line" causality="calculatedParameter" variability="fixed" initial="calculated" unit="Pa.s/m3"/>
+    <Float64 name="brake_port.T" valueReference="99" description="wave delay of the brake line, brake_line.L over the wave speed; the exchange is exact for communication steps up to T" causality="calculatedParameter" variability="fixed" initial="calculated" unit="s" displayUnit="ms"/>
+    <Float64 name="torque_motor.theta" valueReference="100" description="armature / jet-pipe deflection angle (Eq 2)" causality="local" variability="continuous" initial="calculated" unit="rad" nominal="0.001"/>
+    <Float64 name="torque_motor.omega" valueReference="101" description="armature angular velocity (Eq 2)" causality="local" variability="continuous" initial="calculated" unit="rad/s" nominal="1"/>
+    <Float64 name="jet_pipe.p_L" valueReference="102" description="jet-pipe amplifier load pressure pL (Eq 4)" causality="local" variability="continuous" initial="calculated" unit="Pa" nominal="1000000"/>
+    <Float64 name="spool.x" valueReference="103" description="power-spool displacement xv (prototype: xc, Eq 17), positive opens P1 to B (Eq 5)" causality="local" variability="continuous" initial="calculated" unit="m" nominal="1e-5"/>
+    <Float64 name="spool.v" valueReference="104" description="power-spool velocity (Eq 5, 17)" causality="local" variability="continuous" initial="calculated" unit="m/s" nominal="0.01"/>
+    <Float64 name="actuator.y" valueReference="105" description="brake piston displacement (Eq 9)" causality="local" variability="continuous" initial="calculated" unit="m" nominal="0.001"/>
+    <Float64 name="actuator.v" valueReference="106" description="brake piston velocity (Eq 9)" causality="local" variability="continuous" initial="calculated" unit="m/s" nominal="0.01"/>
+    <Float64 name="relief_valve.x" valueReference="107" description="relief valve cone lift xj (Eq 13)" causality="local" variability="continuous" initial="calculated" unit="m" nominal="1e-5"/>
+    <Float64 name="relief_valve.v" valueReference="108" description="relief valve cone velocity (Eq 13)" causality="local" variability="continuous" initial="calculated" unit="m/s" nominal="0.01"/>
+    <Float64 name="relief_valve.p_cj" valueReference="109" description="relief valve control chamber pressure pcj (Eq 12)" causality="local" variability="continuous" initial="calculated" unit="Pa" nominal="100000"/>
+    <Float64 name="brake_line.p" valueReference="110" description="brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber" causality="local" variability="continuous" initial="calculated" unit="Pa" nominal="1000000">
       <Dimension start="17"/>
     </Float64>
-    <Float64 name="brake_line.q" valueReference="120" description="brake-line segment flows, q[k] from node k-1 to node k; entry i is brake_line.q[i + 1]" causality="local" variability="continuous" initial="calculated" unit="m3/s" nominal="1e-5">
+    <Float64 name="brake_line.q" valueReference="127" description="brake-line segment flows, q[k] from node k-1 to node k; entry i is brake_line.q[i + 1]" causality="local" variability="continuous" initial="calculated" unit="m3/s" nominal="1e-5">
       <Dimension start="16"/>
     </Float64>
-    <Float64 name="return_line.p" valueReference="136" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated" unit="Pa" nominal="100000">
+    <Float64 name="return_line.p" valueReference="143" description="return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet" causality="local" variability="continuous" initial="calculated" unit="Pa" nominal="100000">
       <Dimension start="17"/>
     </Float64>
-    <Float64 name="return_line.q" valueReference="153" description="return-line segment flows, q[k] from node k-1 to node k; entry i is return_line.q[i + 1]" causality="local" variability="continuous" initial="calculated" unit="m3/s" nominal="1e-6">
+    <Float64 name="return_line.q" valueReference="160" description="return-line segment flows, q[k] from node k-1 to node k; entry i is return_line.q[i + 1]" causality="local" variability="continuous" initial="calculated" unit="m3/s" nominal="1e-6">
       <Dimension start="16"/>
     </Float64>
-    <Float64 name="der(torque_motor.theta)" valueReference="169" description="time derivative of torque_motor.theta" causality="local" variability="continuous" initial="calculated" unit="rad/s" derivative="93"/>
-    <Float64 name="der(torque_motor.omega)" valueReference="170" description="time derivative of torque_motor.omega" causality="local" variability="continuous" initial="calculated" unit="rad/s2" derivative="94"/>
-    <Float64 name="der(jet_pipe.p_L)" valueReference="171" description="time derivative of jet_pipe.p_L" causality="local" variability="continuous" initial="calculated" unit="Pa/s" derivative="95"/>
-    <Float64 name="der(spool.x)" valueReference="172" description="time derivative of spool.x" causality="local" variability="continuous" initial="calculated" unit="m/s" derivative="96"/>
-    <Float64 name="der(spool.v)" valueReference="173" description="time derivative of spool.v" causality="local" variability="continuous" initial="calculated" unit="m/s2" derivative="97"/>
-    <Float64 name="der(actuator.y)" valueReference="174" description="time derivative of actuator.y" causality="local" variability="continuous" initial="calculated" unit="m/s" derivative="98"/>
-    <Float64 name="der(actuator.v)" valueReference="175" description="time derivative of actuator.v" causality="local" variability="continuous" initial="calculated" unit="m/s2" derivative="99"/>
-    <Float64 name="der(relief_valve.x)" valueReference="176" description="time derivative of relief_valve.x" causality="local" variability="continuous" initial="calculated" unit="m/s" derivative="100"/>
-    <Float64 name="der(relief_valve.v)" valueReference="177" description="time derivative of relief_valve.v" causality="local" variability="continuous" initial="calculated" unit="m/s2" derivative="101"/>
-    <Float64 name="der(relief_valve.p_cj)" valueReference="178" description="time derivative of relief_valve.p_cj" causality="local" variability="continuous" initial="calculated" unit="Pa/s" derivative="102"/>
-    <Float64 name="der(brake_line.p)" valueReference="179" description="derivative of brake_line.p" causality="local" variability="continuous" initial="calculated" unit="Pa/s" derivative="103">
+    <Float64 name="der(torque_motor.theta)" valueReference="176" description="time derivative of torque_motor.theta" causality="local" variability="continuous" initial="calculated" unit="rad/s" derivative="100"/>
+    <Float64 name="der(torque_motor.omega)" valueReference="177" description="time derivative of torque_motor.omega" causality="local" variability="continuous" initial="calculated" unit="rad/s2" derivative="101"/>
+    <Float64 name="der(jet_pipe.p_L)" valueReference="178" description="time derivative of jet_pipe.p_L" causality="local" variability="continuous" initial="calculated" unit="Pa/s" derivative="102"/>
+    <Float64 name="der(spool.x)" valueReference="179" description="time derivative of spool.x" causality="local" variability="continuous" initial="calculated" unit="m/s" derivative="103"/>
+    <Float64 name="der(spool.v)" valueReference="180" description="time derivative of spool.v" causality="local" variability="continuous" initial="calculated" unit="m/s2" derivative="104"/>
+    <Float64 name="der(actuator.y)" valueReference="181" description="time derivative of actuator.y" causality="local" variability="continuous" initial="calculated" unit="m/s" derivative="105"/>
+    <Float64 name="der(actuator.v)" valueReference="182" description="time derivative of actuator.v" causality="local" variability="continuous" initial="calculated" unit="m/s2" derivative="106"/>
+    <Float64 name="der(relief_valve.x)" valueReference="183" description="time derivative of relief_valve.x" causality="local" variability="continuous" initial="calculated" unit="m/s" derivative="107"/>
+    <Float64 name="der(relief_valve.v)" valueReference="184" description="time derivative of relief_valve.v" causality="local" variability="continuous" initial="calculated" unit="m/s2" derivative="108"/>
+    <Float64 name="der(relief_valve.p_cj)" valueReference="185" description="time derivative of relief_valve.p_cj" causality="local" variability="continuous" initial="calculated" unit="Pa/s" derivative="109"/>
+    <Float64 name="der(brake_line.p)" valueReference="186" description="derivative of brake_line.p" causality="local" variability="continuous" initial="calculated" unit="Pa/s" derivative="110">
       <Dimension start="17"/>
     </Float64>
-    <Float64 name="der(brake_line.q)" valueReference="196" description="derivative of brake_line.q; entry i is brake_line.q[i + 1]" causality="local" variability="continuous" initial="calculated" unit="m3/s2" derivative="120">
+    <Float64 name="der(brake_line.q)" valueReference="203" description="derivative of brake_line.q; entry i is brake_line.q[i + 1]" causality="local" variability="continuous" initial="calculated" unit="m3/s2" derivative="127">
       <Dimension start="16"/>
     </Float64>
-    <Float64 name="der(return_line.p)" valueReference="212" description="derivative of return_line.p" causality="local" variability="continuous" initial="calculated" unit="Pa/s" derivative="136">
+    <Float64 name="der(return_line.p)" valueReference="219" description="derivative of return_line.p" causality="local" variability="continuous" initial="calculated" unit="Pa/s" derivative="143">
       <Dimension start="17"/>
     </Float64>
-    <Float64 name="der(return_line.q)" valueReference="229" description="derivative of return_line.q; entry i is return_line.q[i + 1]" causality="local" variability="continuous" initial="calculated" unit="m3/s2" derivative="153">
+    <Float64 name="der(return_line.q)" valueReference="236" description="derivative of return_line.q; entry i is return_line.q[i + 1]" causality="local" variability="continuous" initial="calculated" unit="m3/s2" derivative="160">
       <Dimension start="16"/>
     </Float64>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="3" dependencies="103" dependenciesKind="dependent"/>
-    <Output valueReference="4" dependencies="103" dependenciesKind="dependent"/>
-    <Output valueReference="5" dependencies="136" dependenciesKind="dependent"/>
-    <Output valueReference="6" dependencies="136" dependenciesKind="dependent"/>
-    <Output valueReference="7" dependencies="95" dependenciesKind="dependent"/>
-    <Output valueReference="8" dependencies="96" dependenciesKind="dependent"/>
-    <Output valueReference="9" dependencies="93" dependenciesKind="dependent"/>
-    <Output valueReference="10" dependencies="98" dependenciesKind="dependent"/>
-    <Output valueReference="11" dependencies="99" dependenciesKind="dependent"/>
-    <Output valueReference="12" dependencies="1 96 103 136" dependenciesKind="dependent dependent dependent dependent"/>
-    <Output valueReference="13" dependencies="100 136" dependenciesKind="dependent dependent"/>
-    <Output valueReference="14" dependencies="100" dependenciesKind="dependent"/>
-    <Output valueReference="15" dependencies="1 96 103 136" dependenciesKind="dependent dependent dependent dependent"/>
-    <ContinuousStateDerivative valueReference="169"/>
-    <ContinuousStateDerivative valueReference="170"/>
-    <ContinuousStateDerivative valueReference="171"/>
-    <ContinuousStateDerivative valueReference="172"/>
-    <ContinuousStateDerivative valueReference="173"/>
-    <ContinuousStateDerivative valueReference="174"/>
-    <ContinuousStateDerivative valueReference="175"/>
+    <Output valueReference="3" dependencies="110" dependenciesKind="dependent"/>
+    <Output valueReference="4" dependencies="110" dependenciesKind="dependent"/>
+    <Output valueReference="5" dependencies="143" dependenciesKind="dependent"/>
+    <Output valueReference="6" dependencies="143" dependenciesKind="dependent"/>
+    <Output valueReference="7" dependencies="102" dependenciesKind="dependent"/>
+    <Output valueReference="8" dependencies="103" dependenciesKind="dependent"/>
+    <Output valueReference="9" dependencies="100" dependenciesKind="dependent"/>
+    <Output valueReference="10" dependencies="105" dependenciesKind="dependent"/>
+    <Output valueReference="11" dependencies="106" dependenciesKind="dependent"/>
+    <Output valueReference="12" dependencies="1 103 110 143" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="13" dependencies="107 143" dependenciesKind="dependent dependent"/>
+    <Output valueReference="14" dependencies="107" dependenciesKind="dependent"/>
+    <Output valueReference="15" dependencies="1 103 110 143" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="97" dependencies=""/>
     <ContinuousStateDerivative valueReference="176"/>
     <ContinuousStateDerivative valueReference="177"/>
     <ContinuousStateDerivative valueReference="178"/>
     <ContinuousStateDerivative valueReference="179"/>
-    <ContinuousStateDerivative valueReference="196"/>
-    <ContinuousStateDerivative valueReference="212"/>
-    <ContinuousStateDerivative valueReference="229"/>
+    <ContinuousStateDerivative valueReference="180"/>
+    <ContinuousStateDerivative valueReference="181"/>
+    <ContinuousStateDerivative valueReference="182"/>
+    <ContinuousStateDerivative valueReference="183"/>
+    <ContinuousStateDerivative valueReference="184"/>
+    <ContinuousStateDerivative valueReference="185"/>
+    <ContinuousStateDerivative valueReference="186"/>
+    <ContinuousStateDerivative valueReference="203"/>
+    <ContinuousStateDerivative valueReference="219"/>
+    <ContinuousStateDerivative valueReference="236"/>
     <InitialUnknown valueReference="3"/>
     <InitialUnknown valueReference="4"/>
     <InitialUnknown valueReference="5"/>
@@ -288,10 +307,6 @@
     <InitialUnknown valueReference="13"/>
     <InitialUnknown valueReference="14"/>
     <InitialUnknown valueReference="15"/>
-    <InitialUnknown valueReference="93"/>
-    <InitialUnknown valueReference="94"/>
-    <InitialUnknown valueReference="95"/>
-    <InitialUnknown valueReference="96"/>
     <InitialUnknown valueReference="97"/>
     <InitialUnknown valueReference="98"/>
     <InitialUnknown valueReference="99"/>
@@ -299,22 +314,29 @@
     <InitialUnknown valueReference="101"/>
     <InitialUnknown valueReference="102"/>
     <InitialUnknown valueReference="103"/>
-    <InitialUnknown valueReference="120"/>
-    <InitialUnknown valueReference="136"/>
-    <InitialUnknown valueReference="153"/>
-    <InitialUnknown valueReference="169"/>
-    <InitialUnknown valueReference="170"/>
-    <InitialUnknown valueReference="171"/>
-    <InitialUnknown valueReference="172"/>
-    <InitialUnknown valueReference="173"/>
-    <InitialUnknown valueReference="174"/>
-    <InitialUnknown valueReference="175"/>
+    <InitialUnknown valueReference="104"/>
+    <InitialUnknown valueReference="105"/>
+    <InitialUnknown valueReference="106"/>
+    <InitialUnknown valueReference="107"/>
+    <InitialUnknown valueReference="108"/>
+    <InitialUnknown valueReference="109"/>
+    <InitialUnknown valueReference="110"/>
+    <InitialUnknown valueReference="127"/>
+    <InitialUnknown valueReference="143"/>
+    <InitialUnknown valueReference="160"/>
     <InitialUnknown valueReference="176"/>
     <InitialUnknown valueReference="177"/>
     <InitialUnknown valueReference="178"/>
     <InitialUnknown valueReference="179"/>
-    <InitialUnknown valueReference="196"/>
-    <InitialUnknown valueReference="212"/>
-    <InitialUnknown valueReference="229"/>
+    <InitialUnknown valueReference="180"/>
+    <InitialUnknown valueReference="181"/>
+    <InitialUnknown valueReference="182"/>
+    <InitialUnknown valueReference="183"/>
+    <InitialUnknown valueReference="184"/>
+    <InitialUnknown valueReference="185"/>
+    <InitialUnknown valueReference="186"/>
+    <InitialUnknown valueReference="203"/>
+    <InitialUnknown valueReference="219"/>
+    <InitialUnknown valueReference="236"/>
   </ModelStructure>
 </fmiModelDescription>

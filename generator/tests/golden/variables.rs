@@ -7,16 +7,16 @@ pub const MODEL_IDENTIFIER: &str = "BrakePressureServoValve";
 /// Model name.
 pub const MODEL_NAME: &str = "BrakePressureServoValve";
 /// GUID: a hash of the interface, changes whenever the interface changes.
-pub const GUID: &str = "{3576cee4-99d8-cca8-52ed-c20e093c4477}";
+pub const GUID: &str = "{31d35493-04e4-229f-24df-55126489767b}";
 /// The FMI 2.0 `modelDescription.xml`.
 pub const MODEL_DESCRIPTION_XML: &str = include_str!(concat!(env!("OUT_DIR"), "/modelDescription.xml"));
 /// The FMI 3.0 `modelDescription.xml` (generator/src/xml3.rs).
 pub const MODEL_DESCRIPTION_XML_FMI3: &str = include_str!(concat!(env!("OUT_DIR"), "/modelDescription3.xml"));
 /// FMI 3.0: the value reference of the independent variable `time`.
-pub const TIME_VR: u32 = 245;
+pub const TIME_VR: u32 = 252;
 /// FMI 3.0: the state arrays and their derivatives, as (value reference of the first
 /// element, number of elements); an FMI 3.0 array stands for those FMI 2.0 variables.
-pub const FMI3_ARRAYS: &[(u32, usize)] = &[(103, 17), (120, 16), (136, 17), (153, 16), (179, 17), (196, 16), (212, 17), (229, 16)];
+pub const FMI3_ARRAYS: &[(u32, usize)] = &[(110, 17), (127, 16), (143, 17), (160, 16), (186, 17), (203, 16), (219, 17), (236, 16)];
 /// The FMU's `documentation/index.html`.
 pub const DOCUMENTATION_HTML: &str = include_str!(concat!(env!("OUT_DIR"), "/index.html"));
 /// DefaultExperiment: start time [s].
@@ -51,6 +51,33 @@ impl TryFrom<i32> for ValveType {
 
 impl From<ValveType> for i32 {
     fn from(value: ValveType) -> i32 {
+        value as i32
+    }
+}
+
+/// What is at the far end of the brake line
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[repr(i32)]
+pub enum LoadType {
+    /// the paper's test rig: the brake actuator (Eq 8-9) at the end of the lumped brake line, F_load the force of a coupled brake model on its piston
+    Rig = 1,
+    /// a hydraulic port: the brake line is a transmission line (delay brake_port.T, impedance brake_port.Zc) ending at the importer's brake model, which answers p = c - Zc*q
+    Port = 2,
+}
+
+impl TryFrom<i32> for LoadType {
+    type Error = String;
+    fn try_from(value: i32) -> Result<Self, String> {
+        match value {
+            1 => Ok(LoadType::Rig),
+            2 => Ok(LoadType::Port),
+            _ => Err(format!("{value} is no LoadType (1 = rig, 2 = port)")),
+        }
+    }
+}
+
+impl From<LoadType> for i32 {
+    fn from(value: LoadType) -> i32 {
         value as i32
     }
 }
@@ -92,6 +119,10 @@ pub struct Inputs {
     pub p_supply: f64,
     /// external force on the brake piston against its stroke (Eq 9), from a coupled brake model [N]
     pub F_load: f64,
+    /// gauge pressure at the brake's inlet, from the importer's brake model (load = port; ignored for rig) [Pa]
+    pub brake_port_p: f64,
+    /// flow from the brake line into the brake, from the importer's brake model (load = port; ignored for rig) [m3/s]
+    pub brake_port_q: f64,
 }
 
 impl Default for Inputs {
@@ -100,6 +131,8 @@ impl Default for Inputs {
             current: 0.0,
             p_supply: 15000000.0,
             F_load: 0.0,
+            brake_port_p: 0.0,
+            brake_port_q: 0.0,
         }
     }
 }
@@ -107,19 +140,19 @@ impl Default for Inputs {
 #[allow(non_snake_case)]
 impl Inputs {
     /// Number of fields.
-    pub const LEN: usize = 3;
+    pub const LEN: usize = 5;
     /// Value references of the fields, in field order.
-    pub const VRS: [u32; 3] = [vr::CURRENT, vr::P_SUPPLY, vr::F_LOAD];
+    pub const VRS: [u32; 5] = [vr::CURRENT, vr::P_SUPPLY, vr::F_LOAD, vr::BRAKE_PORT_P, vr::BRAKE_PORT_Q];
     /// All fields zero.
-    pub const ZERO: Inputs = Inputs { current: 0.0, p_supply: 0.0, F_load: 0.0 };
+    pub const ZERO: Inputs = Inputs { current: 0.0, p_supply: 0.0, F_load: 0.0, brake_port_p: 0.0, brake_port_q: 0.0 };
     /// The fields in field order.
-    pub fn to_array(&self) -> [f64; 3] {
-        [self.current, self.p_supply, self.F_load]
+    pub fn to_array(&self) -> [f64; 5] {
+        [self.current, self.p_supply, self.F_load, self.brake_port_p, self.brake_port_q]
     }
     /// From the fields in field order.
-    pub fn from_array(a: [f64; 3]) -> Self {
-        let [current, p_supply, F_load] = a;
-        Inputs { current, p_supply, F_load }
+    pub fn from_array(a: [f64; 5]) -> Self {
+        let [current, p_supply, F_load, brake_port_p, brake_port_q] = a;
+        Inputs { current, p_supply, F_load, brake_port_p, brake_port_q }
     }
     /// Field by value reference.
     pub fn get(&self, vr: u32) -> Option<f64> {
@@ -127,6 +160,8 @@ impl Inputs {
             vr::CURRENT => Some(self.current),
             vr::P_SUPPLY => Some(self.p_supply),
             vr::F_LOAD => Some(self.F_load),
+            vr::BRAKE_PORT_P => Some(self.brake_port_p),
+            vr::BRAKE_PORT_Q => Some(self.brake_port_q),
             _ => None,
         }
     }
@@ -136,6 +171,8 @@ impl Inputs {
             vr::CURRENT => Some(&mut self.current),
             vr::P_SUPPLY => Some(&mut self.p_supply),
             vr::F_LOAD => Some(&mut self.F_load),
+            vr::BRAKE_PORT_P => Some(&mut self.brake_port_p),
+            vr::BRAKE_PORT_Q => Some(&mut self.brake_port_q),
             _ => None,
         }
     }
@@ -149,6 +186,8 @@ impl crate::simulation::Signals for Inputs {
             0 => self.current,
             1 => self.p_supply,
             2 => self.F_load,
+            3 => self.brake_port_p,
+            4 => self.brake_port_q,
             _ => panic!("Inputs has {} signals, not {}", Inputs::LEN, i + 1),
         }
     }
@@ -157,12 +196,14 @@ impl crate::simulation::Signals for Inputs {
             0 => &mut self.current,
             1 => &mut self.p_supply,
             2 => &mut self.F_load,
+            3 => &mut self.brake_port_p,
+            4 => &mut self.brake_port_q,
             _ => panic!("Inputs has {} signals, not {}", Inputs::LEN, i + 1),
         }
     }
 }
 
-/// Real outputs, one field per FMI output (Default: zeros).
+/// Real outputs, one field per FMI output and calculated parameter (Default: zeros).
 #[allow(non_snake_case)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Outputs {
@@ -192,6 +233,12 @@ pub struct Outputs {
     pub x_relief: f64,
     /// flow drawn from the supply: jet nozzle, metering edge P1-B and leakage [m3/s]
     pub Q_supply: f64,
+    /// wave the brake line delivers at the brake end: the brake's inlet pressure is p = c - Zc*q (load = port; 0 for rig) [Pa]
+    pub brake_port_c: f64,
+    /// characteristic impedance of the brake line as a transmission line [Pa.s/m3] (validation/MODEL.md, Brake port: Zc = rho*a/A, a = sqrt(K(p_wave)/rho))
+    pub brake_port_Zc: f64,
+    /// wave delay of the brake line, brake_line.L over the wave speed; the exchange is exact for communication steps up to T [s] (validation/MODEL.md, Brake port: T = L/a)
+    pub brake_port_T: f64,
 }
 
 impl Default for Outputs {
@@ -210,6 +257,9 @@ impl Default for Outputs {
             Q_relief: 0.0,
             x_relief: 0.0,
             Q_supply: 0.0,
+            brake_port_c: 0.0,
+            brake_port_Zc: 0.0,
+            brake_port_T: 0.0,
         }
     }
 }
@@ -217,19 +267,19 @@ impl Default for Outputs {
 #[allow(non_snake_case)]
 impl Outputs {
     /// Number of fields.
-    pub const LEN: usize = 13;
+    pub const LEN: usize = 16;
     /// Value references of the fields, in field order.
-    pub const VRS: [u32; 13] = [vr::P_BRAKE, vr::P_PORT_B, vr::P_RETURN, vr::P_RELIEF, vr::P_PILOT, vr::X_SPOOL, vr::THETA, vr::Y_PISTON, vr::V_PISTON, vr::Q_BRAKE, vr::Q_RELIEF, vr::X_RELIEF, vr::Q_SUPPLY];
+    pub const VRS: [u32; 16] = [vr::P_BRAKE, vr::P_PORT_B, vr::P_RETURN, vr::P_RELIEF, vr::P_PILOT, vr::X_SPOOL, vr::THETA, vr::Y_PISTON, vr::V_PISTON, vr::Q_BRAKE, vr::Q_RELIEF, vr::X_RELIEF, vr::Q_SUPPLY, vr::BRAKE_PORT_C, vr::BRAKE_PORT_ZC, vr::BRAKE_PORT_T];
     /// All fields zero.
-    pub const ZERO: Outputs = Outputs { p_brake: 0.0, p_port_B: 0.0, p_return: 0.0, p_relief: 0.0, p_pilot: 0.0, x_spool: 0.0, theta: 0.0, y_piston: 0.0, v_piston: 0.0, Q_brake: 0.0, Q_relief: 0.0, x_relief: 0.0, Q_supply: 0.0 };
+    pub const ZERO: Outputs = Outputs { p_brake: 0.0, p_port_B: 0.0, p_return: 0.0, p_relief: 0.0, p_pilot: 0.0, x_spool: 0.0, theta: 0.0, y_piston: 0.0, v_piston: 0.0, Q_brake: 0.0, Q_relief: 0.0, x_relief: 0.0, Q_supply: 0.0, brake_port_c: 0.0, brake_port_Zc: 0.0, brake_port_T: 0.0 };
     /// The fields in field order.
-    pub fn to_array(&self) -> [f64; 13] {
-        [self.p_brake, self.p_port_B, self.p_return, self.p_relief, self.p_pilot, self.x_spool, self.theta, self.y_piston, self.v_piston, self.Q_brake, self.Q_relief, self.x_relief, self.Q_supply]
+    pub fn to_array(&self) -> [f64; 16] {
+        [self.p_brake, self.p_port_B, self.p_return, self.p_relief, self.p_pilot, self.x_spool, self.theta, self.y_piston, self.v_piston, self.Q_brake, self.Q_relief, self.x_relief, self.Q_supply, self.brake_port_c, self.brake_port_Zc, self.brake_port_T]
     }
     /// From the fields in field order.
-    pub fn from_array(a: [f64; 13]) -> Self {
-        let [p_brake, p_port_B, p_return, p_relief, p_pilot, x_spool, theta, y_piston, v_piston, Q_brake, Q_relief, x_relief, Q_supply] = a;
-        Outputs { p_brake, p_port_B, p_return, p_relief, p_pilot, x_spool, theta, y_piston, v_piston, Q_brake, Q_relief, x_relief, Q_supply }
+    pub fn from_array(a: [f64; 16]) -> Self {
+        let [p_brake, p_port_B, p_return, p_relief, p_pilot, x_spool, theta, y_piston, v_piston, Q_brake, Q_relief, x_relief, Q_supply, brake_port_c, brake_port_Zc, brake_port_T] = a;
+        Outputs { p_brake, p_port_B, p_return, p_relief, p_pilot, x_spool, theta, y_piston, v_piston, Q_brake, Q_relief, x_relief, Q_supply, brake_port_c, brake_port_Zc, brake_port_T }
     }
     /// Field by value reference.
     pub fn get(&self, vr: u32) -> Option<f64> {
@@ -247,6 +297,9 @@ impl Outputs {
             vr::Q_RELIEF => Some(self.Q_relief),
             vr::X_RELIEF => Some(self.x_relief),
             vr::Q_SUPPLY => Some(self.Q_supply),
+            vr::BRAKE_PORT_C => Some(self.brake_port_c),
+            vr::BRAKE_PORT_ZC => Some(self.brake_port_Zc),
+            vr::BRAKE_PORT_T => Some(self.brake_port_T),
             _ => None,
         }
     }
@@ -266,6 +319,9 @@ impl Outputs {
             vr::Q_RELIEF => Some(&mut self.Q_relief),
             vr::X_RELIEF => Some(&mut self.x_relief),
             vr::Q_SUPPLY => Some(&mut self.Q_supply),
+            vr::BRAKE_PORT_C => Some(&mut self.brake_port_c),
+            vr::BRAKE_PORT_ZC => Some(&mut self.brake_port_Zc),
+            vr::BRAKE_PORT_T => Some(&mut self.brake_port_T),
             _ => None,
         }
     }
@@ -289,6 +345,9 @@ impl crate::simulation::Signals for Outputs {
             10 => self.Q_relief,
             11 => self.x_relief,
             12 => self.Q_supply,
+            13 => self.brake_port_c,
+            14 => self.brake_port_Zc,
+            15 => self.brake_port_T,
             _ => panic!("Outputs has {} signals, not {}", Outputs::LEN, i + 1),
         }
     }
@@ -307,6 +366,9 @@ impl crate::simulation::Signals for Outputs {
             10 => &mut self.Q_relief,
             11 => &mut self.x_relief,
             12 => &mut self.Q_supply,
+            13 => &mut self.brake_port_c,
+            14 => &mut self.brake_port_Zc,
+            15 => &mut self.brake_port_T,
             _ => panic!("Outputs has {} signals, not {}", Outputs::LEN, i + 1),
         }
     }
@@ -518,6 +580,8 @@ pub struct BrakeLineParameters {
     pub V_port: f64,
     /// number of lumped segments of the brake line (chosen: convergence study in validation/MODEL.md)
     pub segments: i32,
+    /// gauge pressure at which the port's transmission line takes the oil's effective bulk modulus for its wave speed and impedance (load = port) [Pa] (chosen: middle of the brake pressure range 0.6-10 MPa; the entrained air's compliance is small above about 2 MPa)
+    pub p_wave: f64,
 }
 
 impl Default for BrakeLineParameters {
@@ -527,6 +591,7 @@ impl Default for BrakeLineParameters {
             L: 1.5,
             V_port: 2e-6,
             segments: 4,
+            p_wave: 5000000.0,
         }
     }
 }
@@ -676,6 +741,8 @@ impl Default for SolverParameters {
 pub struct Parameters {
     /// power stage: 1 = TSBPSV (Eq 5), 2 = prototype (Eq 17) (Section 5.3: the TSBPSV and the prototype compared in Figure 11)
     pub valve: ValveType,
+    /// far end of the brake line: 1 = rig (the actuator of Eq 8-9, F_load its input), 2 = port (transmission line to the importer's brake model: brake_port.p, brake_port.q in, brake_port.c out) (chosen: the paper's rig by default; port couples the importer's own brake model by pressure and flow)
+    pub load: LoadType,
     /// Parameters `oil.*`.
     pub oil: OilParameters,
     /// Parameters `torque_motor.*`.
@@ -702,6 +769,7 @@ impl Default for Parameters {
     fn default() -> Self {
         Parameters {
             valve: ValveType::Tsbpsv,
+            load: LoadType::Rig,
             oil: OilParameters::default(),
             torque_motor: TorqueMotorParameters::default(),
             jet_pipe: JetPipeParameters::default(),
@@ -792,6 +860,7 @@ impl Parameters {
             vr::PROTOTYPE_AC => Some(self.prototype.Ac),
             vr::PROTOTYPE_A_H => Some(self.prototype.A_h),
             vr::SOLVER_RTOL => Some(self.solver.rtol),
+            vr::BRAKE_LINE_P_WAVE => Some(self.brake_line.p_wave),
             _ => None,
         }
     }
@@ -870,6 +939,7 @@ impl Parameters {
             vr::PROTOTYPE_AC => self.prototype.Ac = value,
             vr::PROTOTYPE_A_H => self.prototype.A_h = value,
             vr::SOLVER_RTOL => self.solver.rtol = value,
+            vr::BRAKE_LINE_P_WAVE => self.brake_line.p_wave = value,
             _ => return Err(format!("no Real parameter has value reference {vr}")),
         }
         Ok(())
@@ -882,6 +952,7 @@ impl Parameters {
             vr::SOLVER_MAX_STEPS => Some(self.solver.max_steps),
             vr::RETURN_LINE_SEGMENTS => Some(self.return_line.segments),
             vr::BRAKE_LINE_SEGMENTS => Some(self.brake_line.segments),
+            vr::LOAD => Some(self.load as i32),
             _ => None,
         }
     }
@@ -895,6 +966,7 @@ impl Parameters {
             vr::SOLVER_MAX_STEPS => self.solver.max_steps = value,
             vr::RETURN_LINE_SEGMENTS => self.return_line.segments = value,
             vr::BRAKE_LINE_SEGMENTS => self.brake_line.segments = value,
+            vr::LOAD => self.load = LoadType::try_from(value)?,
             _ => return Err(format!("no Integer parameter has value reference {vr}")),
         }
         #[allow(unreachable_code)]
@@ -1123,310 +1195,324 @@ pub mod vr {
     pub const RETURN_LINE_SEGMENTS: u32 = 91;
     /// `brake_line.segments` (Integer).
     pub const BRAKE_LINE_SEGMENTS: u32 = 92;
+    /// `load` (Integer).
+    pub const LOAD: u32 = 93;
+    /// `brake_line.p_wave` (Real).
+    pub const BRAKE_LINE_P_WAVE: u32 = 94;
+    /// `brake_port.p` (Real).
+    pub const BRAKE_PORT_P: u32 = 95;
+    /// `brake_port.q` (Real).
+    pub const BRAKE_PORT_Q: u32 = 96;
+    /// `brake_port.c` (Real).
+    pub const BRAKE_PORT_C: u32 = 97;
+    /// `brake_port.Zc` (Real).
+    pub const BRAKE_PORT_ZC: u32 = 98;
+    /// `brake_port.T` (Real).
+    pub const BRAKE_PORT_T: u32 = 99;
     /// `torque_motor.theta` (Real).
-    pub const TORQUE_MOTOR_THETA: u32 = 93;
+    pub const TORQUE_MOTOR_THETA: u32 = 100;
     /// `torque_motor.omega` (Real).
-    pub const TORQUE_MOTOR_OMEGA: u32 = 94;
+    pub const TORQUE_MOTOR_OMEGA: u32 = 101;
     /// `jet_pipe.p_L` (Real).
-    pub const JET_PIPE_P_L: u32 = 95;
+    pub const JET_PIPE_P_L: u32 = 102;
     /// `spool.x` (Real).
-    pub const SPOOL_X: u32 = 96;
+    pub const SPOOL_X: u32 = 103;
     /// `spool.v` (Real).
-    pub const SPOOL_V: u32 = 97;
+    pub const SPOOL_V: u32 = 104;
     /// `actuator.y` (Real).
-    pub const ACTUATOR_Y: u32 = 98;
+    pub const ACTUATOR_Y: u32 = 105;
     /// `actuator.v` (Real).
-    pub const ACTUATOR_V: u32 = 99;
+    pub const ACTUATOR_V: u32 = 106;
     /// `relief_valve.x` (Real).
-    pub const RELIEF_VALVE_X: u32 = 100;
+    pub const RELIEF_VALVE_X: u32 = 107;
     /// `relief_valve.v` (Real).
-    pub const RELIEF_VALVE_V: u32 = 101;
+    pub const RELIEF_VALVE_V: u32 = 108;
     /// `relief_valve.p_cj` (Real).
-    pub const RELIEF_VALVE_P_CJ: u32 = 102;
+    pub const RELIEF_VALVE_P_CJ: u32 = 109;
     /// `brake_line.p[0]` (Real).
-    pub const BRAKE_LINE_P_0: u32 = 103;
+    pub const BRAKE_LINE_P_0: u32 = 110;
     /// `brake_line.p[1]` (Real).
-    pub const BRAKE_LINE_P_1: u32 = 104;
+    pub const BRAKE_LINE_P_1: u32 = 111;
     /// `brake_line.p[2]` (Real).
-    pub const BRAKE_LINE_P_2: u32 = 105;
+    pub const BRAKE_LINE_P_2: u32 = 112;
     /// `brake_line.p[3]` (Real).
-    pub const BRAKE_LINE_P_3: u32 = 106;
+    pub const BRAKE_LINE_P_3: u32 = 113;
     /// `brake_line.p[4]` (Real).
-    pub const BRAKE_LINE_P_4: u32 = 107;
+    pub const BRAKE_LINE_P_4: u32 = 114;
     /// `brake_line.p[5]` (Real).
-    pub const BRAKE_LINE_P_5: u32 = 108;
+    pub const BRAKE_LINE_P_5: u32 = 115;
     /// `brake_line.p[6]` (Real).
-    pub const BRAKE_LINE_P_6: u32 = 109;
+    pub const BRAKE_LINE_P_6: u32 = 116;
     /// `brake_line.p[7]` (Real).
-    pub const BRAKE_LINE_P_7: u32 = 110;
+    pub const BRAKE_LINE_P_7: u32 = 117;
     /// `brake_line.p[8]` (Real).
-    pub const BRAKE_LINE_P_8: u32 = 111;
+    pub const BRAKE_LINE_P_8: u32 = 118;
     /// `brake_line.p[9]` (Real).
-    pub const BRAKE_LINE_P_9: u32 = 112;
+    pub const BRAKE_LINE_P_9: u32 = 119;
     /// `brake_line.p[10]` (Real).
-    pub const BRAKE_LINE_P_10: u32 = 113;
+    pub const BRAKE_LINE_P_10: u32 = 120;
     /// `brake_line.p[11]` (Real).
-    pub const BRAKE_LINE_P_11: u32 = 114;
+    pub const BRAKE_LINE_P_11: u32 = 121;
     /// `brake_line.p[12]` (Real).
-    pub const BRAKE_LINE_P_12: u32 = 115;
+    pub const BRAKE_LINE_P_12: u32 = 122;
     /// `brake_line.p[13]` (Real).
-    pub const BRAKE_LINE_P_13: u32 = 116;
+    pub const BRAKE_LINE_P_13: u32 = 123;
     /// `brake_line.p[14]` (Real).
-    pub const BRAKE_LINE_P_14: u32 = 117;
+    pub const BRAKE_LINE_P_14: u32 = 124;
     /// `brake_line.p[15]` (Real).
-    pub const BRAKE_LINE_P_15: u32 = 118;
+    pub const BRAKE_LINE_P_15: u32 = 125;
     /// `brake_line.p[16]` (Real).
-    pub const BRAKE_LINE_P_16: u32 = 119;
+    pub const BRAKE_LINE_P_16: u32 = 126;
     /// `brake_line.q[1]` (Real).
-    pub const BRAKE_LINE_Q_1: u32 = 120;
+    pub const BRAKE_LINE_Q_1: u32 = 127;
     /// `brake_line.q[2]` (Real).
-    pub const BRAKE_LINE_Q_2: u32 = 121;
+    pub const BRAKE_LINE_Q_2: u32 = 128;
     /// `brake_line.q[3]` (Real).
-    pub const BRAKE_LINE_Q_3: u32 = 122;
+    pub const BRAKE_LINE_Q_3: u32 = 129;
     /// `brake_line.q[4]` (Real).
-    pub const BRAKE_LINE_Q_4: u32 = 123;
+    pub const BRAKE_LINE_Q_4: u32 = 130;
     /// `brake_line.q[5]` (Real).
-    pub const BRAKE_LINE_Q_5: u32 = 124;
+    pub const BRAKE_LINE_Q_5: u32 = 131;
     /// `brake_line.q[6]` (Real).
-    pub const BRAKE_LINE_Q_6: u32 = 125;
+    pub const BRAKE_LINE_Q_6: u32 = 132;
     /// `brake_line.q[7]` (Real).
-    pub const BRAKE_LINE_Q_7: u32 = 126;
+    pub const BRAKE_LINE_Q_7: u32 = 133;
     /// `brake_line.q[8]` (Real).
-    pub const BRAKE_LINE_Q_8: u32 = 127;
+    pub const BRAKE_LINE_Q_8: u32 = 134;
     /// `brake_line.q[9]` (Real).
-    pub const BRAKE_LINE_Q_9: u32 = 128;
+    pub const BRAKE_LINE_Q_9: u32 = 135;
     /// `brake_line.q[10]` (Real).
-    pub const BRAKE_LINE_Q_10: u32 = 129;
+    pub const BRAKE_LINE_Q_10: u32 = 136;
     /// `brake_line.q[11]` (Real).
-    pub const BRAKE_LINE_Q_11: u32 = 130;
+    pub const BRAKE_LINE_Q_11: u32 = 137;
     /// `brake_line.q[12]` (Real).
-    pub const BRAKE_LINE_Q_12: u32 = 131;
+    pub const BRAKE_LINE_Q_12: u32 = 138;
     /// `brake_line.q[13]` (Real).
-    pub const BRAKE_LINE_Q_13: u32 = 132;
+    pub const BRAKE_LINE_Q_13: u32 = 139;
     /// `brake_line.q[14]` (Real).
-    pub const BRAKE_LINE_Q_14: u32 = 133;
+    pub const BRAKE_LINE_Q_14: u32 = 140;
     /// `brake_line.q[15]` (Real).
-    pub const BRAKE_LINE_Q_15: u32 = 134;
+    pub const BRAKE_LINE_Q_15: u32 = 141;
     /// `brake_line.q[16]` (Real).
-    pub const BRAKE_LINE_Q_16: u32 = 135;
+    pub const BRAKE_LINE_Q_16: u32 = 142;
     /// `return_line.p[0]` (Real).
-    pub const RETURN_LINE_P_0: u32 = 136;
+    pub const RETURN_LINE_P_0: u32 = 143;
     /// `return_line.p[1]` (Real).
-    pub const RETURN_LINE_P_1: u32 = 137;
+    pub const RETURN_LINE_P_1: u32 = 144;
     /// `return_line.p[2]` (Real).
-    pub const RETURN_LINE_P_2: u32 = 138;
+    pub const RETURN_LINE_P_2: u32 = 145;
     /// `return_line.p[3]` (Real).
-    pub const RETURN_LINE_P_3: u32 = 139;
+    pub const RETURN_LINE_P_3: u32 = 146;
     /// `return_line.p[4]` (Real).
-    pub const RETURN_LINE_P_4: u32 = 140;
+    pub const RETURN_LINE_P_4: u32 = 147;
     /// `return_line.p[5]` (Real).
-    pub const RETURN_LINE_P_5: u32 = 141;
+    pub const RETURN_LINE_P_5: u32 = 148;
     /// `return_line.p[6]` (Real).
-    pub const RETURN_LINE_P_6: u32 = 142;
+    pub const RETURN_LINE_P_6: u32 = 149;
     /// `return_line.p[7]` (Real).
-    pub const RETURN_LINE_P_7: u32 = 143;
+    pub const RETURN_LINE_P_7: u32 = 150;
     /// `return_line.p[8]` (Real).
-    pub const RETURN_LINE_P_8: u32 = 144;
+    pub const RETURN_LINE_P_8: u32 = 151;
     /// `return_line.p[9]` (Real).
-    pub const RETURN_LINE_P_9: u32 = 145;
+    pub const RETURN_LINE_P_9: u32 = 152;
     /// `return_line.p[10]` (Real).
-    pub const RETURN_LINE_P_10: u32 = 146;
+    pub const RETURN_LINE_P_10: u32 = 153;
     /// `return_line.p[11]` (Real).
-    pub const RETURN_LINE_P_11: u32 = 147;
+    pub const RETURN_LINE_P_11: u32 = 154;
     /// `return_line.p[12]` (Real).
-    pub const RETURN_LINE_P_12: u32 = 148;
+    pub const RETURN_LINE_P_12: u32 = 155;
     /// `return_line.p[13]` (Real).
-    pub const RETURN_LINE_P_13: u32 = 149;
+    pub const RETURN_LINE_P_13: u32 = 156;
     /// `return_line.p[14]` (Real).
-    pub const RETURN_LINE_P_14: u32 = 150;
+    pub const RETURN_LINE_P_14: u32 = 157;
     /// `return_line.p[15]` (Real).
-    pub const RETURN_LINE_P_15: u32 = 151;
+    pub const RETURN_LINE_P_15: u32 = 158;
     /// `return_line.p[16]` (Real).
-    pub const RETURN_LINE_P_16: u32 = 152;
+    pub const RETURN_LINE_P_16: u32 = 159;
     /// `return_line.q[1]` (Real).
-    pub const RETURN_LINE_Q_1: u32 = 153;
+    pub const RETURN_LINE_Q_1: u32 = 160;
     /// `return_line.q[2]` (Real).
-    pub const RETURN_LINE_Q_2: u32 = 154;
+    pub const RETURN_LINE_Q_2: u32 = 161;
     /// `return_line.q[3]` (Real).
-    pub const RETURN_LINE_Q_3: u32 = 155;
+    pub const RETURN_LINE_Q_3: u32 = 162;
     /// `return_line.q[4]` (Real).
-    pub const RETURN_LINE_Q_4: u32 = 156;
+    pub const RETURN_LINE_Q_4: u32 = 163;
     /// `return_line.q[5]` (Real).
-    pub const RETURN_LINE_Q_5: u32 = 157;
+    pub const RETURN_LINE_Q_5: u32 = 164;
     /// `return_line.q[6]` (Real).
-    pub const RETURN_LINE_Q_6: u32 = 158;
+    pub const RETURN_LINE_Q_6: u32 = 165;
     /// `return_line.q[7]` (Real).
-    pub const RETURN_LINE_Q_7: u32 = 159;
+    pub const RETURN_LINE_Q_7: u32 = 166;
     /// `return_line.q[8]` (Real).
-    pub const RETURN_LINE_Q_8: u32 = 160;
+    pub const RETURN_LINE_Q_8: u32 = 167;
     /// `return_line.q[9]` (Real).
-    pub const RETURN_LINE_Q_9: u32 = 161;
+    pub const RETURN_LINE_Q_9: u32 = 168;
     /// `return_line.q[10]` (Real).
-    pub const RETURN_LINE_Q_10: u32 = 162;
+    pub const RETURN_LINE_Q_10: u32 = 169;
     /// `return_line.q[11]` (Real).
-    pub const RETURN_LINE_Q_11: u32 = 163;
+    pub const RETURN_LINE_Q_11: u32 = 170;
     /// `return_line.q[12]` (Real).
-    pub const RETURN_LINE_Q_12: u32 = 164;
+    pub const RETURN_LINE_Q_12: u32 = 171;
     /// `return_line.q[13]` (Real).
-    pub const RETURN_LINE_Q_13: u32 = 165;
+    pub const RETURN_LINE_Q_13: u32 = 172;
     /// `return_line.q[14]` (Real).
-    pub const RETURN_LINE_Q_14: u32 = 166;
+    pub const RETURN_LINE_Q_14: u32 = 173;
     /// `return_line.q[15]` (Real).
-    pub const RETURN_LINE_Q_15: u32 = 167;
+    pub const RETURN_LINE_Q_15: u32 = 174;
     /// `return_line.q[16]` (Real).
-    pub const RETURN_LINE_Q_16: u32 = 168;
+    pub const RETURN_LINE_Q_16: u32 = 175;
     /// `der(torque_motor.theta)` (Real).
-    pub const DER_TORQUE_MOTOR_THETA: u32 = 169;
+    pub const DER_TORQUE_MOTOR_THETA: u32 = 176;
     /// `der(torque_motor.omega)` (Real).
-    pub const DER_TORQUE_MOTOR_OMEGA: u32 = 170;
+    pub const DER_TORQUE_MOTOR_OMEGA: u32 = 177;
     /// `der(jet_pipe.p_L)` (Real).
-    pub const DER_JET_PIPE_P_L: u32 = 171;
+    pub const DER_JET_PIPE_P_L: u32 = 178;
     /// `der(spool.x)` (Real).
-    pub const DER_SPOOL_X: u32 = 172;
+    pub const DER_SPOOL_X: u32 = 179;
     /// `der(spool.v)` (Real).
-    pub const DER_SPOOL_V: u32 = 173;
+    pub const DER_SPOOL_V: u32 = 180;
     /// `der(actuator.y)` (Real).
-    pub const DER_ACTUATOR_Y: u32 = 174;
+    pub const DER_ACTUATOR_Y: u32 = 181;
     /// `der(actuator.v)` (Real).
-    pub const DER_ACTUATOR_V: u32 = 175;
+    pub const DER_ACTUATOR_V: u32 = 182;
     /// `der(relief_valve.x)` (Real).
-    pub const DER_RELIEF_VALVE_X: u32 = 176;
+    pub const DER_RELIEF_VALVE_X: u32 = 183;
     /// `der(relief_valve.v)` (Real).
-    pub const DER_RELIEF_VALVE_V: u32 = 177;
+    pub const DER_RELIEF_VALVE_V: u32 = 184;
     /// `der(relief_valve.p_cj)` (Real).
-    pub const DER_RELIEF_VALVE_P_CJ: u32 = 178;
+    pub const DER_RELIEF_VALVE_P_CJ: u32 = 185;
     /// `der(brake_line.p[0])` (Real).
-    pub const DER_BRAKE_LINE_P_0: u32 = 179;
+    pub const DER_BRAKE_LINE_P_0: u32 = 186;
     /// `der(brake_line.p[1])` (Real).
-    pub const DER_BRAKE_LINE_P_1: u32 = 180;
+    pub const DER_BRAKE_LINE_P_1: u32 = 187;
     /// `der(brake_line.p[2])` (Real).
-    pub const DER_BRAKE_LINE_P_2: u32 = 181;
+    pub const DER_BRAKE_LINE_P_2: u32 = 188;
     /// `der(brake_line.p[3])` (Real).
-    pub const DER_BRAKE_LINE_P_3: u32 = 182;
+    pub const DER_BRAKE_LINE_P_3: u32 = 189;
     /// `der(brake_line.p[4])` (Real).
-    pub const DER_BRAKE_LINE_P_4: u32 = 183;
+    pub const DER_BRAKE_LINE_P_4: u32 = 190;
     /// `der(brake_line.p[5])` (Real).
-    pub const DER_BRAKE_LINE_P_5: u32 = 184;
+    pub const DER_BRAKE_LINE_P_5: u32 = 191;
     /// `der(brake_line.p[6])` (Real).
-    pub const DER_BRAKE_LINE_P_6: u32 = 185;
+    pub const DER_BRAKE_LINE_P_6: u32 = 192;
     /// `der(brake_line.p[7])` (Real).
-    pub const DER_BRAKE_LINE_P_7: u32 = 186;
+    pub const DER_BRAKE_LINE_P_7: u32 = 193;
     /// `der(brake_line.p[8])` (Real).
-    pub const DER_BRAKE_LINE_P_8: u32 = 187;
+    pub const DER_BRAKE_LINE_P_8: u32 = 194;
     /// `der(brake_line.p[9])` (Real).
-    pub const DER_BRAKE_LINE_P_9: u32 = 188;
+    pub const DER_BRAKE_LINE_P_9: u32 = 195;
     /// `der(brake_line.p[10])` (Real).
-    pub const DER_BRAKE_LINE_P_10: u32 = 189;
+    pub const DER_BRAKE_LINE_P_10: u32 = 196;
     /// `der(brake_line.p[11])` (Real).
-    pub const DER_BRAKE_LINE_P_11: u32 = 190;
+    pub const DER_BRAKE_LINE_P_11: u32 = 197;
     /// `der(brake_line.p[12])` (Real).
-    pub const DER_BRAKE_LINE_P_12: u32 = 191;
+    pub const DER_BRAKE_LINE_P_12: u32 = 198;
     /// `der(brake_line.p[13])` (Real).
-    pub const DER_BRAKE_LINE_P_13: u32 = 192;
+    pub const DER_BRAKE_LINE_P_13: u32 = 199;
     /// `der(brake_line.p[14])` (Real).
-    pub const DER_BRAKE_LINE_P_14: u32 = 193;
+    pub const DER_BRAKE_LINE_P_14: u32 = 200;
     /// `der(brake_line.p[15])` (Real).
-    pub const DER_BRAKE_LINE_P_15: u32 = 194;
+    pub const DER_BRAKE_LINE_P_15: u32 = 201;
     /// `der(brake_line.p[16])` (Real).
-    pub const DER_BRAKE_LINE_P_16: u32 = 195;
+    pub const DER_BRAKE_LINE_P_16: u32 = 202;
     /// `der(brake_line.q[1])` (Real).
-    pub const DER_BRAKE_LINE_Q_1: u32 = 196;
+    pub const DER_BRAKE_LINE_Q_1: u32 = 203;
     /// `der(brake_line.q[2])` (Real).
-    pub const DER_BRAKE_LINE_Q_2: u32 = 197;
+    pub const DER_BRAKE_LINE_Q_2: u32 = 204;
     /// `der(brake_line.q[3])` (Real).
-    pub const DER_BRAKE_LINE_Q_3: u32 = 198;
+    pub const DER_BRAKE_LINE_Q_3: u32 = 205;
     /// `der(brake_line.q[4])` (Real).
-    pub const DER_BRAKE_LINE_Q_4: u32 = 199;
+    pub const DER_BRAKE_LINE_Q_4: u32 = 206;
     /// `der(brake_line.q[5])` (Real).
-    pub const DER_BRAKE_LINE_Q_5: u32 = 200;
+    pub const DER_BRAKE_LINE_Q_5: u32 = 207;
     /// `der(brake_line.q[6])` (Real).
-    pub const DER_BRAKE_LINE_Q_6: u32 = 201;
+    pub const DER_BRAKE_LINE_Q_6: u32 = 208;
     /// `der(brake_line.q[7])` (Real).
-    pub const DER_BRAKE_LINE_Q_7: u32 = 202;
+    pub const DER_BRAKE_LINE_Q_7: u32 = 209;
     /// `der(brake_line.q[8])` (Real).
-    pub const DER_BRAKE_LINE_Q_8: u32 = 203;
+    pub const DER_BRAKE_LINE_Q_8: u32 = 210;
     /// `der(brake_line.q[9])` (Real).
-    pub const DER_BRAKE_LINE_Q_9: u32 = 204;
+    pub const DER_BRAKE_LINE_Q_9: u32 = 211;
     /// `der(brake_line.q[10])` (Real).
-    pub const DER_BRAKE_LINE_Q_10: u32 = 205;
+    pub const DER_BRAKE_LINE_Q_10: u32 = 212;
     /// `der(brake_line.q[11])` (Real).
-    pub const DER_BRAKE_LINE_Q_11: u32 = 206;
+    pub const DER_BRAKE_LINE_Q_11: u32 = 213;
     /// `der(brake_line.q[12])` (Real).
-    pub const DER_BRAKE_LINE_Q_12: u32 = 207;
+    pub const DER_BRAKE_LINE_Q_12: u32 = 214;
     /// `der(brake_line.q[13])` (Real).
-    pub const DER_BRAKE_LINE_Q_13: u32 = 208;
+    pub const DER_BRAKE_LINE_Q_13: u32 = 215;
     /// `der(brake_line.q[14])` (Real).
-    pub const DER_BRAKE_LINE_Q_14: u32 = 209;
+    pub const DER_BRAKE_LINE_Q_14: u32 = 216;
     /// `der(brake_line.q[15])` (Real).
-    pub const DER_BRAKE_LINE_Q_15: u32 = 210;
+    pub const DER_BRAKE_LINE_Q_15: u32 = 217;
     /// `der(brake_line.q[16])` (Real).
-    pub const DER_BRAKE_LINE_Q_16: u32 = 211;
+    pub const DER_BRAKE_LINE_Q_16: u32 = 218;
     /// `der(return_line.p[0])` (Real).
-    pub const DER_RETURN_LINE_P_0: u32 = 212;
+    pub const DER_RETURN_LINE_P_0: u32 = 219;
     /// `der(return_line.p[1])` (Real).
-    pub const DER_RETURN_LINE_P_1: u32 = 213;
+    pub const DER_RETURN_LINE_P_1: u32 = 220;
     /// `der(return_line.p[2])` (Real).
-    pub const DER_RETURN_LINE_P_2: u32 = 214;
+    pub const DER_RETURN_LINE_P_2: u32 = 221;
     /// `der(return_line.p[3])` (Real).
-    pub const DER_RETURN_LINE_P_3: u32 = 215;
+    pub const DER_RETURN_LINE_P_3: u32 = 222;
     /// `der(return_line.p[4])` (Real).
-    pub const DER_RETURN_LINE_P_4: u32 = 216;
+    pub const DER_RETURN_LINE_P_4: u32 = 223;
     /// `der(return_line.p[5])` (Real).
-    pub const DER_RETURN_LINE_P_5: u32 = 217;
+    pub const DER_RETURN_LINE_P_5: u32 = 224;
     /// `der(return_line.p[6])` (Real).
-    pub const DER_RETURN_LINE_P_6: u32 = 218;
+    pub const DER_RETURN_LINE_P_6: u32 = 225;
     /// `der(return_line.p[7])` (Real).
-    pub const DER_RETURN_LINE_P_7: u32 = 219;
+    pub const DER_RETURN_LINE_P_7: u32 = 226;
     /// `der(return_line.p[8])` (Real).
-    pub const DER_RETURN_LINE_P_8: u32 = 220;
+    pub const DER_RETURN_LINE_P_8: u32 = 227;
     /// `der(return_line.p[9])` (Real).
-    pub const DER_RETURN_LINE_P_9: u32 = 221;
+    pub const DER_RETURN_LINE_P_9: u32 = 228;
     /// `der(return_line.p[10])` (Real).
-    pub const DER_RETURN_LINE_P_10: u32 = 222;
+    pub const DER_RETURN_LINE_P_10: u32 = 229;
     /// `der(return_line.p[11])` (Real).
-    pub const DER_RETURN_LINE_P_11: u32 = 223;
+    pub const DER_RETURN_LINE_P_11: u32 = 230;
     /// `der(return_line.p[12])` (Real).
-    pub const DER_RETURN_LINE_P_12: u32 = 224;
+    pub const DER_RETURN_LINE_P_12: u32 = 231;
     /// `der(return_line.p[13])` (Real).
-    pub const DER_RETURN_LINE_P_13: u32 = 225;
+    pub const DER_RETURN_LINE_P_13: u32 = 232;
     /// `der(return_line.p[14])` (Real).
-    pub const DER_RETURN_LINE_P_14: u32 = 226;
+    pub const DER_RETURN_LINE_P_14: u32 = 233;
     /// `der(return_line.p[15])` (Real).
-    pub const DER_RETURN_LINE_P_15: u32 = 227;
+    pub const DER_RETURN_LINE_P_15: u32 = 234;
     /// `der(return_line.p[16])` (Real).
-    pub const DER_RETURN_LINE_P_16: u32 = 228;
+    pub const DER_RETURN_LINE_P_16: u32 = 235;
     /// `der(return_line.q[1])` (Real).
-    pub const DER_RETURN_LINE_Q_1: u32 = 229;
+    pub const DER_RETURN_LINE_Q_1: u32 = 236;
     /// `der(return_line.q[2])` (Real).
-    pub const DER_RETURN_LINE_Q_2: u32 = 230;
+    pub const DER_RETURN_LINE_Q_2: u32 = 237;
     /// `der(return_line.q[3])` (Real).
-    pub const DER_RETURN_LINE_Q_3: u32 = 231;
+    pub const DER_RETURN_LINE_Q_3: u32 = 238;
     /// `der(return_line.q[4])` (Real).
-    pub const DER_RETURN_LINE_Q_4: u32 = 232;
+    pub const DER_RETURN_LINE_Q_4: u32 = 239;
     /// `der(return_line.q[5])` (Real).
-    pub const DER_RETURN_LINE_Q_5: u32 = 233;
+    pub const DER_RETURN_LINE_Q_5: u32 = 240;
     /// `der(return_line.q[6])` (Real).
-    pub const DER_RETURN_LINE_Q_6: u32 = 234;
+    pub const DER_RETURN_LINE_Q_6: u32 = 241;
     /// `der(return_line.q[7])` (Real).
-    pub const DER_RETURN_LINE_Q_7: u32 = 235;
+    pub const DER_RETURN_LINE_Q_7: u32 = 242;
     /// `der(return_line.q[8])` (Real).
-    pub const DER_RETURN_LINE_Q_8: u32 = 236;
+    pub const DER_RETURN_LINE_Q_8: u32 = 243;
     /// `der(return_line.q[9])` (Real).
-    pub const DER_RETURN_LINE_Q_9: u32 = 237;
+    pub const DER_RETURN_LINE_Q_9: u32 = 244;
     /// `der(return_line.q[10])` (Real).
-    pub const DER_RETURN_LINE_Q_10: u32 = 238;
+    pub const DER_RETURN_LINE_Q_10: u32 = 245;
     /// `der(return_line.q[11])` (Real).
-    pub const DER_RETURN_LINE_Q_11: u32 = 239;
+    pub const DER_RETURN_LINE_Q_11: u32 = 246;
     /// `der(return_line.q[12])` (Real).
-    pub const DER_RETURN_LINE_Q_12: u32 = 240;
+    pub const DER_RETURN_LINE_Q_12: u32 = 247;
     /// `der(return_line.q[13])` (Real).
-    pub const DER_RETURN_LINE_Q_13: u32 = 241;
+    pub const DER_RETURN_LINE_Q_13: u32 = 248;
     /// `der(return_line.q[14])` (Real).
-    pub const DER_RETURN_LINE_Q_14: u32 = 242;
+    pub const DER_RETURN_LINE_Q_14: u32 = 249;
     /// `der(return_line.q[15])` (Real).
-    pub const DER_RETURN_LINE_Q_15: u32 = 243;
+    pub const DER_RETURN_LINE_Q_15: u32 = 250;
     /// `der(return_line.q[16])` (Real).
-    pub const DER_RETURN_LINE_Q_16: u32 = 244;
+    pub const DER_RETURN_LINE_Q_16: u32 = 251;
 }
 
 /// Every variable, in the order of `ModelVariables` (index = position + 1).
@@ -1524,158 +1610,165 @@ pub static VARIABLES: &[VariableInfo] = &[
     VariableInfo { index: 91, name: "solver.max_steps", vr: vr::SOLVER_MAX_STEPS, base: BaseType::Integer, type_name: "Integer", causality: Causality::Parameter, variability: Variability::Tunable, unit: None, display_unit: None, start: Some(500000.0), min: Some(1.0), max: Some(100000000.0), nominal: None, description: "largest number of integrator step attempts within one communication step; beyond it the step fails (fmi2Discard); tunable", source: Some("chosen: far above the 5 000 steps of the paper's longest experiment"), depends_on: &[], derivative: None },
     VariableInfo { index: 92, name: "return_line.segments", vr: vr::RETURN_LINE_SEGMENTS, base: BaseType::Integer, type_name: "Integer", causality: Causality::Parameter, variability: Variability::Fixed, unit: None, display_unit: None, start: Some(4.0), min: Some(1.0), max: Some(16.0), nominal: None, description: "number of lumped segments of the return line", source: Some("chosen: convergence study in validation/MODEL.md"), depends_on: &[], derivative: None },
     VariableInfo { index: 93, name: "brake_line.segments", vr: vr::BRAKE_LINE_SEGMENTS, base: BaseType::Integer, type_name: "Integer", causality: Causality::Parameter, variability: Variability::Fixed, unit: None, display_unit: None, start: Some(4.0), min: Some(1.0), max: Some(16.0), nominal: None, description: "number of lumped segments of the brake line", source: Some("chosen: convergence study in validation/MODEL.md"), depends_on: &[], derivative: None },
-    VariableInfo { index: 94, name: "torque_motor.theta", vr: vr::TORQUE_MOTOR_THETA, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("rad"), display_unit: None, start: None, min: None, max: None, nominal: Some(0.001), description: "armature / jet-pipe deflection angle (Eq 2)", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 95, name: "torque_motor.omega", vr: vr::TORQUE_MOTOR_OMEGA, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("rad/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1.0), description: "armature angular velocity (Eq 2)", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 96, name: "jet_pipe.p_L", vr: vr::JET_PIPE_P_L, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "jet-pipe amplifier load pressure pL (Eq 4)", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 97, name: "spool.x", vr: vr::SPOOL_X, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "power-spool displacement xv (prototype: xc, Eq 17), positive opens P1 to B (Eq 5)", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 98, name: "spool.v", vr: vr::SPOOL_V, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(0.01), description: "power-spool velocity (Eq 5, 17)", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 99, name: "actuator.y", vr: vr::ACTUATOR_Y, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m"), display_unit: None, start: None, min: None, max: None, nominal: Some(0.001), description: "brake piston displacement (Eq 9)", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 100, name: "actuator.v", vr: vr::ACTUATOR_V, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(0.01), description: "brake piston velocity (Eq 9)", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 101, name: "relief_valve.x", vr: vr::RELIEF_VALVE_X, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "relief valve cone lift xj (Eq 13)", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 102, name: "relief_valve.v", vr: vr::RELIEF_VALVE_V, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(0.01), description: "relief valve cone velocity (Eq 13)", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 103, name: "relief_valve.p_cj", vr: vr::RELIEF_VALVE_P_CJ, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "relief valve control chamber pressure pcj (Eq 12)", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 104, name: "brake_line.p[0]", vr: vr::BRAKE_LINE_P_0, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 105, name: "brake_line.p[1]", vr: vr::BRAKE_LINE_P_1, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 106, name: "brake_line.p[2]", vr: vr::BRAKE_LINE_P_2, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 107, name: "brake_line.p[3]", vr: vr::BRAKE_LINE_P_3, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 108, name: "brake_line.p[4]", vr: vr::BRAKE_LINE_P_4, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 109, name: "brake_line.p[5]", vr: vr::BRAKE_LINE_P_5, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 110, name: "brake_line.p[6]", vr: vr::BRAKE_LINE_P_6, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 111, name: "brake_line.p[7]", vr: vr::BRAKE_LINE_P_7, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 112, name: "brake_line.p[8]", vr: vr::BRAKE_LINE_P_8, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 113, name: "brake_line.p[9]", vr: vr::BRAKE_LINE_P_9, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 114, name: "brake_line.p[10]", vr: vr::BRAKE_LINE_P_10, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 115, name: "brake_line.p[11]", vr: vr::BRAKE_LINE_P_11, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 116, name: "brake_line.p[12]", vr: vr::BRAKE_LINE_P_12, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 117, name: "brake_line.p[13]", vr: vr::BRAKE_LINE_P_13, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 118, name: "brake_line.p[14]", vr: vr::BRAKE_LINE_P_14, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 119, name: "brake_line.p[15]", vr: vr::BRAKE_LINE_P_15, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 120, name: "brake_line.p[16]", vr: vr::BRAKE_LINE_P_16, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 121, name: "brake_line.q[1]", vr: vr::BRAKE_LINE_Q_1, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 122, name: "brake_line.q[2]", vr: vr::BRAKE_LINE_Q_2, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 123, name: "brake_line.q[3]", vr: vr::BRAKE_LINE_Q_3, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 124, name: "brake_line.q[4]", vr: vr::BRAKE_LINE_Q_4, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 125, name: "brake_line.q[5]", vr: vr::BRAKE_LINE_Q_5, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 126, name: "brake_line.q[6]", vr: vr::BRAKE_LINE_Q_6, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 127, name: "brake_line.q[7]", vr: vr::BRAKE_LINE_Q_7, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 128, name: "brake_line.q[8]", vr: vr::BRAKE_LINE_Q_8, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 129, name: "brake_line.q[9]", vr: vr::BRAKE_LINE_Q_9, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 130, name: "brake_line.q[10]", vr: vr::BRAKE_LINE_Q_10, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 131, name: "brake_line.q[11]", vr: vr::BRAKE_LINE_Q_11, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 132, name: "brake_line.q[12]", vr: vr::BRAKE_LINE_Q_12, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 133, name: "brake_line.q[13]", vr: vr::BRAKE_LINE_Q_13, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 134, name: "brake_line.q[14]", vr: vr::BRAKE_LINE_Q_14, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 135, name: "brake_line.q[15]", vr: vr::BRAKE_LINE_Q_15, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 136, name: "brake_line.q[16]", vr: vr::BRAKE_LINE_Q_16, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 137, name: "return_line.p[0]", vr: vr::RETURN_LINE_P_0, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 138, name: "return_line.p[1]", vr: vr::RETURN_LINE_P_1, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 139, name: "return_line.p[2]", vr: vr::RETURN_LINE_P_2, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 140, name: "return_line.p[3]", vr: vr::RETURN_LINE_P_3, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 141, name: "return_line.p[4]", vr: vr::RETURN_LINE_P_4, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 142, name: "return_line.p[5]", vr: vr::RETURN_LINE_P_5, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 143, name: "return_line.p[6]", vr: vr::RETURN_LINE_P_6, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 144, name: "return_line.p[7]", vr: vr::RETURN_LINE_P_7, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 145, name: "return_line.p[8]", vr: vr::RETURN_LINE_P_8, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 146, name: "return_line.p[9]", vr: vr::RETURN_LINE_P_9, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 147, name: "return_line.p[10]", vr: vr::RETURN_LINE_P_10, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 148, name: "return_line.p[11]", vr: vr::RETURN_LINE_P_11, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 149, name: "return_line.p[12]", vr: vr::RETURN_LINE_P_12, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 150, name: "return_line.p[13]", vr: vr::RETURN_LINE_P_13, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 151, name: "return_line.p[14]", vr: vr::RETURN_LINE_P_14, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 152, name: "return_line.p[15]", vr: vr::RETURN_LINE_P_15, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 153, name: "return_line.p[16]", vr: vr::RETURN_LINE_P_16, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 154, name: "return_line.q[1]", vr: vr::RETURN_LINE_Q_1, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 155, name: "return_line.q[2]", vr: vr::RETURN_LINE_Q_2, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 156, name: "return_line.q[3]", vr: vr::RETURN_LINE_Q_3, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 157, name: "return_line.q[4]", vr: vr::RETURN_LINE_Q_4, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 158, name: "return_line.q[5]", vr: vr::RETURN_LINE_Q_5, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 159, name: "return_line.q[6]", vr: vr::RETURN_LINE_Q_6, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 160, name: "return_line.q[7]", vr: vr::RETURN_LINE_Q_7, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 161, name: "return_line.q[8]", vr: vr::RETURN_LINE_Q_8, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 162, name: "return_line.q[9]", vr: vr::RETURN_LINE_Q_9, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 163, name: "return_line.q[10]", vr: vr::RETURN_LINE_Q_10, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 164, name: "return_line.q[11]", vr: vr::RETURN_LINE_Q_11, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 165, name: "return_line.q[12]", vr: vr::RETURN_LINE_Q_12, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 166, name: "return_line.q[13]", vr: vr::RETURN_LINE_Q_13, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 167, name: "return_line.q[14]", vr: vr::RETURN_LINE_Q_14, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 168, name: "return_line.q[15]", vr: vr::RETURN_LINE_Q_15, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 169, name: "return_line.q[16]", vr: vr::RETURN_LINE_Q_16, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
-    VariableInfo { index: 170, name: "der(torque_motor.theta)", vr: vr::DER_TORQUE_MOTOR_THETA, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("rad/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of torque_motor.theta", source: None, depends_on: &[], derivative: Some(vr::TORQUE_MOTOR_THETA) },
-    VariableInfo { index: 171, name: "der(torque_motor.omega)", vr: vr::DER_TORQUE_MOTOR_OMEGA, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("rad/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of torque_motor.omega", source: None, depends_on: &[], derivative: Some(vr::TORQUE_MOTOR_OMEGA) },
-    VariableInfo { index: 172, name: "der(jet_pipe.p_L)", vr: vr::DER_JET_PIPE_P_L, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of jet_pipe.p_L", source: None, depends_on: &[], derivative: Some(vr::JET_PIPE_P_L) },
-    VariableInfo { index: 173, name: "der(spool.x)", vr: vr::DER_SPOOL_X, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of spool.x", source: None, depends_on: &[], derivative: Some(vr::SPOOL_X) },
-    VariableInfo { index: 174, name: "der(spool.v)", vr: vr::DER_SPOOL_V, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of spool.v", source: None, depends_on: &[], derivative: Some(vr::SPOOL_V) },
-    VariableInfo { index: 175, name: "der(actuator.y)", vr: vr::DER_ACTUATOR_Y, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of actuator.y", source: None, depends_on: &[], derivative: Some(vr::ACTUATOR_Y) },
-    VariableInfo { index: 176, name: "der(actuator.v)", vr: vr::DER_ACTUATOR_V, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of actuator.v", source: None, depends_on: &[], derivative: Some(vr::ACTUATOR_V) },
-    VariableInfo { index: 177, name: "der(relief_valve.x)", vr: vr::DER_RELIEF_VALVE_X, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of relief_valve.x", source: None, depends_on: &[], derivative: Some(vr::RELIEF_VALVE_X) },
-    VariableInfo { index: 178, name: "der(relief_valve.v)", vr: vr::DER_RELIEF_VALVE_V, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of relief_valve.v", source: None, depends_on: &[], derivative: Some(vr::RELIEF_VALVE_V) },
-    VariableInfo { index: 179, name: "der(relief_valve.p_cj)", vr: vr::DER_RELIEF_VALVE_P_CJ, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of relief_valve.p_cj", source: None, depends_on: &[], derivative: Some(vr::RELIEF_VALVE_P_CJ) },
-    VariableInfo { index: 180, name: "der(brake_line.p[0])", vr: vr::DER_BRAKE_LINE_P_0, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[0]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_0) },
-    VariableInfo { index: 181, name: "der(brake_line.p[1])", vr: vr::DER_BRAKE_LINE_P_1, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[1]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_1) },
-    VariableInfo { index: 182, name: "der(brake_line.p[2])", vr: vr::DER_BRAKE_LINE_P_2, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[2]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_2) },
-    VariableInfo { index: 183, name: "der(brake_line.p[3])", vr: vr::DER_BRAKE_LINE_P_3, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[3]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_3) },
-    VariableInfo { index: 184, name: "der(brake_line.p[4])", vr: vr::DER_BRAKE_LINE_P_4, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[4]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_4) },
-    VariableInfo { index: 185, name: "der(brake_line.p[5])", vr: vr::DER_BRAKE_LINE_P_5, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[5]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_5) },
-    VariableInfo { index: 186, name: "der(brake_line.p[6])", vr: vr::DER_BRAKE_LINE_P_6, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[6]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_6) },
-    VariableInfo { index: 187, name: "der(brake_line.p[7])", vr: vr::DER_BRAKE_LINE_P_7, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[7]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_7) },
-    VariableInfo { index: 188, name: "der(brake_line.p[8])", vr: vr::DER_BRAKE_LINE_P_8, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[8]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_8) },
-    VariableInfo { index: 189, name: "der(brake_line.p[9])", vr: vr::DER_BRAKE_LINE_P_9, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[9]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_9) },
-    VariableInfo { index: 190, name: "der(brake_line.p[10])", vr: vr::DER_BRAKE_LINE_P_10, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[10]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_10) },
-    VariableInfo { index: 191, name: "der(brake_line.p[11])", vr: vr::DER_BRAKE_LINE_P_11, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[11]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_11) },
-    VariableInfo { index: 192, name: "der(brake_line.p[12])", vr: vr::DER_BRAKE_LINE_P_12, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[12]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_12) },
-    VariableInfo { index: 193, name: "der(brake_line.p[13])", vr: vr::DER_BRAKE_LINE_P_13, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[13]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_13) },
-    VariableInfo { index: 194, name: "der(brake_line.p[14])", vr: vr::DER_BRAKE_LINE_P_14, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[14]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_14) },
-    VariableInfo { index: 195, name: "der(brake_line.p[15])", vr: vr::DER_BRAKE_LINE_P_15, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[15]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_15) },
-    VariableInfo { index: 196, name: "der(brake_line.p[16])", vr: vr::DER_BRAKE_LINE_P_16, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[16]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_16) },
-    VariableInfo { index: 197, name: "der(brake_line.q[1])", vr: vr::DER_BRAKE_LINE_Q_1, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[1]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_1) },
-    VariableInfo { index: 198, name: "der(brake_line.q[2])", vr: vr::DER_BRAKE_LINE_Q_2, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[2]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_2) },
-    VariableInfo { index: 199, name: "der(brake_line.q[3])", vr: vr::DER_BRAKE_LINE_Q_3, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[3]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_3) },
-    VariableInfo { index: 200, name: "der(brake_line.q[4])", vr: vr::DER_BRAKE_LINE_Q_4, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[4]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_4) },
-    VariableInfo { index: 201, name: "der(brake_line.q[5])", vr: vr::DER_BRAKE_LINE_Q_5, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[5]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_5) },
-    VariableInfo { index: 202, name: "der(brake_line.q[6])", vr: vr::DER_BRAKE_LINE_Q_6, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[6]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_6) },
-    VariableInfo { index: 203, name: "der(brake_line.q[7])", vr: vr::DER_BRAKE_LINE_Q_7, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[7]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_7) },
-    VariableInfo { index: 204, name: "der(brake_line.q[8])", vr: vr::DER_BRAKE_LINE_Q_8, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[8]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_8) },
-    VariableInfo { index: 205, name: "der(brake_line.q[9])", vr: vr::DER_BRAKE_LINE_Q_9, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[9]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_9) },
-    VariableInfo { index: 206, name: "der(brake_line.q[10])", vr: vr::DER_BRAKE_LINE_Q_10, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[10]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_10) },
-    VariableInfo { index: 207, name: "der(brake_line.q[11])", vr: vr::DER_BRAKE_LINE_Q_11, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[11]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_11) },
-    VariableInfo { index: 208, name: "der(brake_line.q[12])", vr: vr::DER_BRAKE_LINE_Q_12, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[12]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_12) },
-    VariableInfo { index: 209, name: "der(brake_line.q[13])", vr: vr::DER_BRAKE_LINE_Q_13, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[13]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_13) },
-    VariableInfo { index: 210, name: "der(brake_line.q[14])", vr: vr::DER_BRAKE_LINE_Q_14, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[14]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_14) },
-    VariableInfo { index: 211, name: "der(brake_line.q[15])", vr: vr::DER_BRAKE_LINE_Q_15, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[15]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_15) },
-    VariableInfo { index: 212, name: "der(brake_line.q[16])", vr: vr::DER_BRAKE_LINE_Q_16, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[16]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_16) },
-    VariableInfo { index: 213, name: "der(return_line.p[0])", vr: vr::DER_RETURN_LINE_P_0, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[0]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_0) },
-    VariableInfo { index: 214, name: "der(return_line.p[1])", vr: vr::DER_RETURN_LINE_P_1, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[1]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_1) },
-    VariableInfo { index: 215, name: "der(return_line.p[2])", vr: vr::DER_RETURN_LINE_P_2, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[2]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_2) },
-    VariableInfo { index: 216, name: "der(return_line.p[3])", vr: vr::DER_RETURN_LINE_P_3, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[3]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_3) },
-    VariableInfo { index: 217, name: "der(return_line.p[4])", vr: vr::DER_RETURN_LINE_P_4, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[4]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_4) },
-    VariableInfo { index: 218, name: "der(return_line.p[5])", vr: vr::DER_RETURN_LINE_P_5, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[5]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_5) },
-    VariableInfo { index: 219, name: "der(return_line.p[6])", vr: vr::DER_RETURN_LINE_P_6, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[6]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_6) },
-    VariableInfo { index: 220, name: "der(return_line.p[7])", vr: vr::DER_RETURN_LINE_P_7, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[7]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_7) },
-    VariableInfo { index: 221, name: "der(return_line.p[8])", vr: vr::DER_RETURN_LINE_P_8, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[8]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_8) },
-    VariableInfo { index: 222, name: "der(return_line.p[9])", vr: vr::DER_RETURN_LINE_P_9, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[9]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_9) },
-    VariableInfo { index: 223, name: "der(return_line.p[10])", vr: vr::DER_RETURN_LINE_P_10, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[10]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_10) },
-    VariableInfo { index: 224, name: "der(return_line.p[11])", vr: vr::DER_RETURN_LINE_P_11, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[11]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_11) },
-    VariableInfo { index: 225, name: "der(return_line.p[12])", vr: vr::DER_RETURN_LINE_P_12, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[12]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_12) },
-    VariableInfo { index: 226, name: "der(return_line.p[13])", vr: vr::DER_RETURN_LINE_P_13, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[13]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_13) },
-    VariableInfo { index: 227, name: "der(return_line.p[14])", vr: vr::DER_RETURN_LINE_P_14, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[14]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_14) },
-    VariableInfo { index: 228, name: "der(return_line.p[15])", vr: vr::DER_RETURN_LINE_P_15, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[15]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_15) },
-    VariableInfo { index: 229, name: "der(return_line.p[16])", vr: vr::DER_RETURN_LINE_P_16, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[16]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_16) },
-    VariableInfo { index: 230, name: "der(return_line.q[1])", vr: vr::DER_RETURN_LINE_Q_1, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[1]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_1) },
-    VariableInfo { index: 231, name: "der(return_line.q[2])", vr: vr::DER_RETURN_LINE_Q_2, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[2]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_2) },
-    VariableInfo { index: 232, name: "der(return_line.q[3])", vr: vr::DER_RETURN_LINE_Q_3, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[3]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_3) },
-    VariableInfo { index: 233, name: "der(return_line.q[4])", vr: vr::DER_RETURN_LINE_Q_4, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[4]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_4) },
-    VariableInfo { index: 234, name: "der(return_line.q[5])", vr: vr::DER_RETURN_LINE_Q_5, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[5]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_5) },
-    VariableInfo { index: 235, name: "der(return_line.q[6])", vr: vr::DER_RETURN_LINE_Q_6, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[6]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_6) },
-    VariableInfo { index: 236, name: "der(return_line.q[7])", vr: vr::DER_RETURN_LINE_Q_7, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[7]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_7) },
-    VariableInfo { index: 237, name: "der(return_line.q[8])", vr: vr::DER_RETURN_LINE_Q_8, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[8]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_8) },
-    VariableInfo { index: 238, name: "der(return_line.q[9])", vr: vr::DER_RETURN_LINE_Q_9, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[9]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_9) },
-    VariableInfo { index: 239, name: "der(return_line.q[10])", vr: vr::DER_RETURN_LINE_Q_10, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[10]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_10) },
-    VariableInfo { index: 240, name: "der(return_line.q[11])", vr: vr::DER_RETURN_LINE_Q_11, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[11]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_11) },
-    VariableInfo { index: 241, name: "der(return_line.q[12])", vr: vr::DER_RETURN_LINE_Q_12, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[12]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_12) },
-    VariableInfo { index: 242, name: "der(return_line.q[13])", vr: vr::DER_RETURN_LINE_Q_13, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[13]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_13) },
-    VariableInfo { index: 243, name: "der(return_line.q[14])", vr: vr::DER_RETURN_LINE_Q_14, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[14]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_14) },
-    VariableInfo { index: 244, name: "der(return_line.q[15])", vr: vr::DER_RETURN_LINE_Q_15, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[15]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_15) },
-    VariableInfo { index: 245, name: "der(return_line.q[16])", vr: vr::DER_RETURN_LINE_Q_16, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[16]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_16) },
+    VariableInfo { index: 94, name: "load", vr: vr::LOAD, base: BaseType::Integer, type_name: "LoadType", causality: Causality::Parameter, variability: Variability::Fixed, unit: None, display_unit: None, start: Some(1.0), min: Some(1.0), max: Some(2.0), nominal: None, description: "far end of the brake line: 1 = rig (the actuator of Eq 8-9, F_load its input), 2 = port (transmission line to the importer's brake model: brake_port.p, brake_port.q in, brake_port.c out)", source: Some("chosen: the paper's rig by default; port couples the importer's own brake model by pressure and flow"), depends_on: &[], derivative: None },
+    VariableInfo { index: 95, name: "brake_line.p_wave", vr: vr::BRAKE_LINE_P_WAVE, base: BaseType::Real, type_name: "Real", causality: Causality::Parameter, variability: Variability::Fixed, unit: Some("Pa"), display_unit: Some("MPa"), start: Some(5000000.0), min: Some(0.0), max: Some(35000000.0), nominal: None, description: "gauge pressure at which the port's transmission line takes the oil's effective bulk modulus for its wave speed and impedance (load = port)", source: Some("chosen: middle of the brake pressure range 0.6-10 MPa; the entrained air's compliance is small above about 2 MPa"), depends_on: &[], derivative: None },
+    VariableInfo { index: 96, name: "brake_port.p", vr: vr::BRAKE_PORT_P, base: BaseType::Real, type_name: "Real", causality: Causality::Input, variability: Variability::Continuous, unit: Some("Pa"), display_unit: Some("MPa"), start: Some(0.0), min: Some(-100000.0), max: Some(100000000.0), nominal: Some(10000000.0), description: "gauge pressure at the brake's inlet, from the importer's brake model (load = port; ignored for rig)", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 97, name: "brake_port.q", vr: vr::BRAKE_PORT_Q, base: BaseType::Real, type_name: "Real", causality: Causality::Input, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: Some("L/min"), start: Some(0.0), min: Some(-0.01), max: Some(0.01), nominal: Some(1e-5), description: "flow from the brake line into the brake, from the importer's brake model (load = port; ignored for rig)", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 98, name: "brake_port.c", vr: vr::BRAKE_PORT_C, base: BaseType::Real, type_name: "Real", causality: Causality::Output, variability: Variability::Continuous, unit: Some("Pa"), display_unit: Some("MPa"), start: None, min: None, max: None, nominal: Some(10000000.0), description: "wave the brake line delivers at the brake end: the brake's inlet pressure is p = c - Zc*q (load = port; 0 for rig)", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 99, name: "brake_port.Zc", vr: vr::BRAKE_PORT_ZC, base: BaseType::Real, type_name: "Real", causality: Causality::CalculatedParameter, variability: Variability::Fixed, unit: Some("Pa.s/m3"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "characteristic impedance of the brake line as a transmission line", source: Some("validation/MODEL.md, Brake port: Zc = rho*a/A, a = sqrt(K(p_wave)/rho)"), depends_on: &[], derivative: None },
+    VariableInfo { index: 100, name: "brake_port.T", vr: vr::BRAKE_PORT_T, base: BaseType::Real, type_name: "Real", causality: Causality::CalculatedParameter, variability: Variability::Fixed, unit: Some("s"), display_unit: Some("ms"), start: None, min: None, max: None, nominal: None, description: "wave delay of the brake line, brake_line.L over the wave speed; the exchange is exact for communication steps up to T", source: Some("validation/MODEL.md, Brake port: T = L/a"), depends_on: &[], derivative: None },
+    VariableInfo { index: 101, name: "torque_motor.theta", vr: vr::TORQUE_MOTOR_THETA, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("rad"), display_unit: None, start: None, min: None, max: None, nominal: Some(0.001), description: "armature / jet-pipe deflection angle (Eq 2)", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 102, name: "torque_motor.omega", vr: vr::TORQUE_MOTOR_OMEGA, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("rad/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1.0), description: "armature angular velocity (Eq 2)", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 103, name: "jet_pipe.p_L", vr: vr::JET_PIPE_P_L, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "jet-pipe amplifier load pressure pL (Eq 4)", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 104, name: "spool.x", vr: vr::SPOOL_X, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "power-spool displacement xv (prototype: xc, Eq 17), positive opens P1 to B (Eq 5)", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 105, name: "spool.v", vr: vr::SPOOL_V, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(0.01), description: "power-spool velocity (Eq 5, 17)", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 106, name: "actuator.y", vr: vr::ACTUATOR_Y, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m"), display_unit: None, start: None, min: None, max: None, nominal: Some(0.001), description: "brake piston displacement (Eq 9)", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 107, name: "actuator.v", vr: vr::ACTUATOR_V, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(0.01), description: "brake piston velocity (Eq 9)", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 108, name: "relief_valve.x", vr: vr::RELIEF_VALVE_X, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "relief valve cone lift xj (Eq 13)", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 109, name: "relief_valve.v", vr: vr::RELIEF_VALVE_V, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(0.01), description: "relief valve cone velocity (Eq 13)", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 110, name: "relief_valve.p_cj", vr: vr::RELIEF_VALVE_P_CJ, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "relief valve control chamber pressure pcj (Eq 12)", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 111, name: "brake_line.p[0]", vr: vr::BRAKE_LINE_P_0, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 112, name: "brake_line.p[1]", vr: vr::BRAKE_LINE_P_1, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 113, name: "brake_line.p[2]", vr: vr::BRAKE_LINE_P_2, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 114, name: "brake_line.p[3]", vr: vr::BRAKE_LINE_P_3, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 115, name: "brake_line.p[4]", vr: vr::BRAKE_LINE_P_4, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 116, name: "brake_line.p[5]", vr: vr::BRAKE_LINE_P_5, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 117, name: "brake_line.p[6]", vr: vr::BRAKE_LINE_P_6, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 118, name: "brake_line.p[7]", vr: vr::BRAKE_LINE_P_7, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 119, name: "brake_line.p[8]", vr: vr::BRAKE_LINE_P_8, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 120, name: "brake_line.p[9]", vr: vr::BRAKE_LINE_P_9, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 121, name: "brake_line.p[10]", vr: vr::BRAKE_LINE_P_10, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 122, name: "brake_line.p[11]", vr: vr::BRAKE_LINE_P_11, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 123, name: "brake_line.p[12]", vr: vr::BRAKE_LINE_P_12, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 124, name: "brake_line.p[13]", vr: vr::BRAKE_LINE_P_13, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 125, name: "brake_line.p[14]", vr: vr::BRAKE_LINE_P_14, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 126, name: "brake_line.p[15]", vr: vr::BRAKE_LINE_P_15, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 127, name: "brake_line.p[16]", vr: vr::BRAKE_LINE_P_16, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(1000000.0), description: "brake-line node pressures, p[0] at port B, p[brake_line.segments] the actuator chamber", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 128, name: "brake_line.q[1]", vr: vr::BRAKE_LINE_Q_1, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 129, name: "brake_line.q[2]", vr: vr::BRAKE_LINE_Q_2, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 130, name: "brake_line.q[3]", vr: vr::BRAKE_LINE_Q_3, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 131, name: "brake_line.q[4]", vr: vr::BRAKE_LINE_Q_4, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 132, name: "brake_line.q[5]", vr: vr::BRAKE_LINE_Q_5, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 133, name: "brake_line.q[6]", vr: vr::BRAKE_LINE_Q_6, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 134, name: "brake_line.q[7]", vr: vr::BRAKE_LINE_Q_7, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 135, name: "brake_line.q[8]", vr: vr::BRAKE_LINE_Q_8, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 136, name: "brake_line.q[9]", vr: vr::BRAKE_LINE_Q_9, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 137, name: "brake_line.q[10]", vr: vr::BRAKE_LINE_Q_10, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 138, name: "brake_line.q[11]", vr: vr::BRAKE_LINE_Q_11, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 139, name: "brake_line.q[12]", vr: vr::BRAKE_LINE_Q_12, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 140, name: "brake_line.q[13]", vr: vr::BRAKE_LINE_Q_13, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 141, name: "brake_line.q[14]", vr: vr::BRAKE_LINE_Q_14, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 142, name: "brake_line.q[15]", vr: vr::BRAKE_LINE_Q_15, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 143, name: "brake_line.q[16]", vr: vr::BRAKE_LINE_Q_16, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-5), description: "brake-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 144, name: "return_line.p[0]", vr: vr::RETURN_LINE_P_0, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 145, name: "return_line.p[1]", vr: vr::RETURN_LINE_P_1, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 146, name: "return_line.p[2]", vr: vr::RETURN_LINE_P_2, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 147, name: "return_line.p[3]", vr: vr::RETURN_LINE_P_3, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 148, name: "return_line.p[4]", vr: vr::RETURN_LINE_P_4, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 149, name: "return_line.p[5]", vr: vr::RETURN_LINE_P_5, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 150, name: "return_line.p[6]", vr: vr::RETURN_LINE_P_6, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 151, name: "return_line.p[7]", vr: vr::RETURN_LINE_P_7, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 152, name: "return_line.p[8]", vr: vr::RETURN_LINE_P_8, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 153, name: "return_line.p[9]", vr: vr::RETURN_LINE_P_9, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 154, name: "return_line.p[10]", vr: vr::RETURN_LINE_P_10, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 155, name: "return_line.p[11]", vr: vr::RETURN_LINE_P_11, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 156, name: "return_line.p[12]", vr: vr::RETURN_LINE_P_12, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 157, name: "return_line.p[13]", vr: vr::RETURN_LINE_P_13, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 158, name: "return_line.p[14]", vr: vr::RETURN_LINE_P_14, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 159, name: "return_line.p[15]", vr: vr::RETURN_LINE_P_15, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 160, name: "return_line.p[16]", vr: vr::RETURN_LINE_P_16, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa"), display_unit: None, start: None, min: None, max: None, nominal: Some(100000.0), description: "return-line node pressures, p[0] at port H, p[return_line.segments] the relief valve inlet", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 161, name: "return_line.q[1]", vr: vr::RETURN_LINE_Q_1, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 162, name: "return_line.q[2]", vr: vr::RETURN_LINE_Q_2, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 163, name: "return_line.q[3]", vr: vr::RETURN_LINE_Q_3, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 164, name: "return_line.q[4]", vr: vr::RETURN_LINE_Q_4, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 165, name: "return_line.q[5]", vr: vr::RETURN_LINE_Q_5, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 166, name: "return_line.q[6]", vr: vr::RETURN_LINE_Q_6, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 167, name: "return_line.q[7]", vr: vr::RETURN_LINE_Q_7, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 168, name: "return_line.q[8]", vr: vr::RETURN_LINE_Q_8, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 169, name: "return_line.q[9]", vr: vr::RETURN_LINE_Q_9, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 170, name: "return_line.q[10]", vr: vr::RETURN_LINE_Q_10, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 171, name: "return_line.q[11]", vr: vr::RETURN_LINE_Q_11, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 172, name: "return_line.q[12]", vr: vr::RETURN_LINE_Q_12, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 173, name: "return_line.q[13]", vr: vr::RETURN_LINE_Q_13, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 174, name: "return_line.q[14]", vr: vr::RETURN_LINE_Q_14, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 175, name: "return_line.q[15]", vr: vr::RETURN_LINE_Q_15, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 176, name: "return_line.q[16]", vr: vr::RETURN_LINE_Q_16, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s"), display_unit: None, start: None, min: None, max: None, nominal: Some(1e-6), description: "return-line segment flows, q[k] from node k-1 to node k", source: None, depends_on: &[], derivative: None },
+    VariableInfo { index: 177, name: "der(torque_motor.theta)", vr: vr::DER_TORQUE_MOTOR_THETA, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("rad/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of torque_motor.theta", source: None, depends_on: &[], derivative: Some(vr::TORQUE_MOTOR_THETA) },
+    VariableInfo { index: 178, name: "der(torque_motor.omega)", vr: vr::DER_TORQUE_MOTOR_OMEGA, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("rad/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of torque_motor.omega", source: None, depends_on: &[], derivative: Some(vr::TORQUE_MOTOR_OMEGA) },
+    VariableInfo { index: 179, name: "der(jet_pipe.p_L)", vr: vr::DER_JET_PIPE_P_L, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of jet_pipe.p_L", source: None, depends_on: &[], derivative: Some(vr::JET_PIPE_P_L) },
+    VariableInfo { index: 180, name: "der(spool.x)", vr: vr::DER_SPOOL_X, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of spool.x", source: None, depends_on: &[], derivative: Some(vr::SPOOL_X) },
+    VariableInfo { index: 181, name: "der(spool.v)", vr: vr::DER_SPOOL_V, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of spool.v", source: None, depends_on: &[], derivative: Some(vr::SPOOL_V) },
+    VariableInfo { index: 182, name: "der(actuator.y)", vr: vr::DER_ACTUATOR_Y, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of actuator.y", source: None, depends_on: &[], derivative: Some(vr::ACTUATOR_Y) },
+    VariableInfo { index: 183, name: "der(actuator.v)", vr: vr::DER_ACTUATOR_V, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of actuator.v", source: None, depends_on: &[], derivative: Some(vr::ACTUATOR_V) },
+    VariableInfo { index: 184, name: "der(relief_valve.x)", vr: vr::DER_RELIEF_VALVE_X, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of relief_valve.x", source: None, depends_on: &[], derivative: Some(vr::RELIEF_VALVE_X) },
+    VariableInfo { index: 185, name: "der(relief_valve.v)", vr: vr::DER_RELIEF_VALVE_V, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of relief_valve.v", source: None, depends_on: &[], derivative: Some(vr::RELIEF_VALVE_V) },
+    VariableInfo { index: 186, name: "der(relief_valve.p_cj)", vr: vr::DER_RELIEF_VALVE_P_CJ, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of relief_valve.p_cj", source: None, depends_on: &[], derivative: Some(vr::RELIEF_VALVE_P_CJ) },
+    VariableInfo { index: 187, name: "der(brake_line.p[0])", vr: vr::DER_BRAKE_LINE_P_0, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[0]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_0) },
+    VariableInfo { index: 188, name: "der(brake_line.p[1])", vr: vr::DER_BRAKE_LINE_P_1, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[1]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_1) },
+    VariableInfo { index: 189, name: "der(brake_line.p[2])", vr: vr::DER_BRAKE_LINE_P_2, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[2]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_2) },
+    VariableInfo { index: 190, name: "der(brake_line.p[3])", vr: vr::DER_BRAKE_LINE_P_3, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[3]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_3) },
+    VariableInfo { index: 191, name: "der(brake_line.p[4])", vr: vr::DER_BRAKE_LINE_P_4, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[4]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_4) },
+    VariableInfo { index: 192, name: "der(brake_line.p[5])", vr: vr::DER_BRAKE_LINE_P_5, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[5]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_5) },
+    VariableInfo { index: 193, name: "der(brake_line.p[6])", vr: vr::DER_BRAKE_LINE_P_6, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[6]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_6) },
+    VariableInfo { index: 194, name: "der(brake_line.p[7])", vr: vr::DER_BRAKE_LINE_P_7, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[7]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_7) },
+    VariableInfo { index: 195, name: "der(brake_line.p[8])", vr: vr::DER_BRAKE_LINE_P_8, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[8]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_8) },
+    VariableInfo { index: 196, name: "der(brake_line.p[9])", vr: vr::DER_BRAKE_LINE_P_9, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[9]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_9) },
+    VariableInfo { index: 197, name: "der(brake_line.p[10])", vr: vr::DER_BRAKE_LINE_P_10, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[10]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_10) },
+    VariableInfo { index: 198, name: "der(brake_line.p[11])", vr: vr::DER_BRAKE_LINE_P_11, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[11]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_11) },
+    VariableInfo { index: 199, name: "der(brake_line.p[12])", vr: vr::DER_BRAKE_LINE_P_12, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[12]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_12) },
+    VariableInfo { index: 200, name: "der(brake_line.p[13])", vr: vr::DER_BRAKE_LINE_P_13, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[13]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_13) },
+    VariableInfo { index: 201, name: "der(brake_line.p[14])", vr: vr::DER_BRAKE_LINE_P_14, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[14]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_14) },
+    VariableInfo { index: 202, name: "der(brake_line.p[15])", vr: vr::DER_BRAKE_LINE_P_15, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[15]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_15) },
+    VariableInfo { index: 203, name: "der(brake_line.p[16])", vr: vr::DER_BRAKE_LINE_P_16, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.p[16]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_P_16) },
+    VariableInfo { index: 204, name: "der(brake_line.q[1])", vr: vr::DER_BRAKE_LINE_Q_1, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[1]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_1) },
+    VariableInfo { index: 205, name: "der(brake_line.q[2])", vr: vr::DER_BRAKE_LINE_Q_2, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[2]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_2) },
+    VariableInfo { index: 206, name: "der(brake_line.q[3])", vr: vr::DER_BRAKE_LINE_Q_3, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[3]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_3) },
+    VariableInfo { index: 207, name: "der(brake_line.q[4])", vr: vr::DER_BRAKE_LINE_Q_4, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[4]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_4) },
+    VariableInfo { index: 208, name: "der(brake_line.q[5])", vr: vr::DER_BRAKE_LINE_Q_5, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[5]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_5) },
+    VariableInfo { index: 209, name: "der(brake_line.q[6])", vr: vr::DER_BRAKE_LINE_Q_6, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[6]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_6) },
+    VariableInfo { index: 210, name: "der(brake_line.q[7])", vr: vr::DER_BRAKE_LINE_Q_7, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[7]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_7) },
+    VariableInfo { index: 211, name: "der(brake_line.q[8])", vr: vr::DER_BRAKE_LINE_Q_8, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[8]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_8) },
+    VariableInfo { index: 212, name: "der(brake_line.q[9])", vr: vr::DER_BRAKE_LINE_Q_9, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[9]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_9) },
+    VariableInfo { index: 213, name: "der(brake_line.q[10])", vr: vr::DER_BRAKE_LINE_Q_10, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[10]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_10) },
+    VariableInfo { index: 214, name: "der(brake_line.q[11])", vr: vr::DER_BRAKE_LINE_Q_11, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[11]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_11) },
+    VariableInfo { index: 215, name: "der(brake_line.q[12])", vr: vr::DER_BRAKE_LINE_Q_12, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[12]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_12) },
+    VariableInfo { index: 216, name: "der(brake_line.q[13])", vr: vr::DER_BRAKE_LINE_Q_13, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[13]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_13) },
+    VariableInfo { index: 217, name: "der(brake_line.q[14])", vr: vr::DER_BRAKE_LINE_Q_14, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[14]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_14) },
+    VariableInfo { index: 218, name: "der(brake_line.q[15])", vr: vr::DER_BRAKE_LINE_Q_15, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[15]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_15) },
+    VariableInfo { index: 219, name: "der(brake_line.q[16])", vr: vr::DER_BRAKE_LINE_Q_16, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of brake_line.q[16]", source: None, depends_on: &[], derivative: Some(vr::BRAKE_LINE_Q_16) },
+    VariableInfo { index: 220, name: "der(return_line.p[0])", vr: vr::DER_RETURN_LINE_P_0, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[0]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_0) },
+    VariableInfo { index: 221, name: "der(return_line.p[1])", vr: vr::DER_RETURN_LINE_P_1, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[1]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_1) },
+    VariableInfo { index: 222, name: "der(return_line.p[2])", vr: vr::DER_RETURN_LINE_P_2, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[2]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_2) },
+    VariableInfo { index: 223, name: "der(return_line.p[3])", vr: vr::DER_RETURN_LINE_P_3, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[3]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_3) },
+    VariableInfo { index: 224, name: "der(return_line.p[4])", vr: vr::DER_RETURN_LINE_P_4, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[4]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_4) },
+    VariableInfo { index: 225, name: "der(return_line.p[5])", vr: vr::DER_RETURN_LINE_P_5, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[5]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_5) },
+    VariableInfo { index: 226, name: "der(return_line.p[6])", vr: vr::DER_RETURN_LINE_P_6, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[6]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_6) },
+    VariableInfo { index: 227, name: "der(return_line.p[7])", vr: vr::DER_RETURN_LINE_P_7, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[7]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_7) },
+    VariableInfo { index: 228, name: "der(return_line.p[8])", vr: vr::DER_RETURN_LINE_P_8, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[8]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_8) },
+    VariableInfo { index: 229, name: "der(return_line.p[9])", vr: vr::DER_RETURN_LINE_P_9, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[9]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_9) },
+    VariableInfo { index: 230, name: "der(return_line.p[10])", vr: vr::DER_RETURN_LINE_P_10, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[10]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_10) },
+    VariableInfo { index: 231, name: "der(return_line.p[11])", vr: vr::DER_RETURN_LINE_P_11, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[11]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_11) },
+    VariableInfo { index: 232, name: "der(return_line.p[12])", vr: vr::DER_RETURN_LINE_P_12, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[12]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_12) },
+    VariableInfo { index: 233, name: "der(return_line.p[13])", vr: vr::DER_RETURN_LINE_P_13, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[13]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_13) },
+    VariableInfo { index: 234, name: "der(return_line.p[14])", vr: vr::DER_RETURN_LINE_P_14, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[14]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_14) },
+    VariableInfo { index: 235, name: "der(return_line.p[15])", vr: vr::DER_RETURN_LINE_P_15, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[15]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_15) },
+    VariableInfo { index: 236, name: "der(return_line.p[16])", vr: vr::DER_RETURN_LINE_P_16, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("Pa/s"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.p[16]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_P_16) },
+    VariableInfo { index: 237, name: "der(return_line.q[1])", vr: vr::DER_RETURN_LINE_Q_1, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[1]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_1) },
+    VariableInfo { index: 238, name: "der(return_line.q[2])", vr: vr::DER_RETURN_LINE_Q_2, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[2]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_2) },
+    VariableInfo { index: 239, name: "der(return_line.q[3])", vr: vr::DER_RETURN_LINE_Q_3, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[3]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_3) },
+    VariableInfo { index: 240, name: "der(return_line.q[4])", vr: vr::DER_RETURN_LINE_Q_4, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[4]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_4) },
+    VariableInfo { index: 241, name: "der(return_line.q[5])", vr: vr::DER_RETURN_LINE_Q_5, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[5]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_5) },
+    VariableInfo { index: 242, name: "der(return_line.q[6])", vr: vr::DER_RETURN_LINE_Q_6, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[6]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_6) },
+    VariableInfo { index: 243, name: "der(return_line.q[7])", vr: vr::DER_RETURN_LINE_Q_7, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[7]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_7) },
+    VariableInfo { index: 244, name: "der(return_line.q[8])", vr: vr::DER_RETURN_LINE_Q_8, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[8]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_8) },
+    VariableInfo { index: 245, name: "der(return_line.q[9])", vr: vr::DER_RETURN_LINE_Q_9, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[9]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_9) },
+    VariableInfo { index: 246, name: "der(return_line.q[10])", vr: vr::DER_RETURN_LINE_Q_10, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[10]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_10) },
+    VariableInfo { index: 247, name: "der(return_line.q[11])", vr: vr::DER_RETURN_LINE_Q_11, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[11]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_11) },
+    VariableInfo { index: 248, name: "der(return_line.q[12])", vr: vr::DER_RETURN_LINE_Q_12, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[12]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_12) },
+    VariableInfo { index: 249, name: "der(return_line.q[13])", vr: vr::DER_RETURN_LINE_Q_13, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[13]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_13) },
+    VariableInfo { index: 250, name: "der(return_line.q[14])", vr: vr::DER_RETURN_LINE_Q_14, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[14]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_14) },
+    VariableInfo { index: 251, name: "der(return_line.q[15])", vr: vr::DER_RETURN_LINE_Q_15, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[15]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_15) },
+    VariableInfo { index: 252, name: "der(return_line.q[16])", vr: vr::DER_RETURN_LINE_Q_16, base: BaseType::Real, type_name: "Real", causality: Causality::Local, variability: Variability::Continuous, unit: Some("m3/s2"), display_unit: None, start: None, min: None, max: None, nominal: None, description: "time derivative of return_line.q[16]", source: None, depends_on: &[], derivative: Some(vr::RETURN_LINE_Q_16) },
 ];
 
 /// Where a state variable lives in the model's state vector: the `layout` of its `<State>`
@@ -1812,12 +1905,12 @@ pub static STATES: &[StateVariable] = &[
 
 /// The state variable with this value reference.
 pub fn state(vr: u32) -> Option<&'static StateVariable> {
-    STATES.get(usize::try_from(vr.checked_sub(93)?).ok()?)
+    STATES.get(usize::try_from(vr.checked_sub(100)?).ok()?)
 }
 
 /// The state variable whose derivative `der(name)` has this value reference.
 pub fn state_of_derivative(vr: u32) -> Option<&'static StateVariable> {
-    STATES.get(usize::try_from(vr.checked_sub(169)?).ok()?)
+    STATES.get(usize::try_from(vr.checked_sub(176)?).ok()?)
 }
 
 /// The variable with this base type and value reference.
@@ -1916,7 +2009,7 @@ pub fn variable(base: BaseType, vr: u32) -> Option<&'static VariableInfo> {
         (BaseType::Integer, 90) => 90,
         (BaseType::Integer, 91) => 91,
         (BaseType::Integer, 92) => 92,
-        (BaseType::Real, 93) => 93,
+        (BaseType::Integer, 93) => 93,
         (BaseType::Real, 94) => 94,
         (BaseType::Real, 95) => 95,
         (BaseType::Real, 96) => 96,
@@ -2068,6 +2161,13 @@ pub fn variable(base: BaseType, vr: u32) -> Option<&'static VariableInfo> {
         (BaseType::Real, 242) => 242,
         (BaseType::Real, 243) => 243,
         (BaseType::Real, 244) => 244,
+        (BaseType::Real, 245) => 245,
+        (BaseType::Real, 246) => 246,
+        (BaseType::Real, 247) => 247,
+        (BaseType::Real, 248) => 248,
+        (BaseType::Real, 249) => 249,
+        (BaseType::Real, 250) => 250,
+        (BaseType::Real, 251) => 251,
         _ => return None,
     };
     Some(&VARIABLES[index])
