@@ -535,15 +535,21 @@ impl Radau5 {
             return Ok(());
         }
         self.sync_point(sys, *t, x)?;
-        let result = self.steps_to(sys, t_end, land);
+        let result = self.steps_to(sys, t_end, land, f64::INFINITY);
         // The last accepted step (the point as it was, if none was).
         x.copy_from_slice(&self.mem.x);
         *t = if result.is_ok() && land { t_end } else { self.mem.t };
         result
     }
 
-    /// Steps from the point to `t_end`: landing on it, or past it.
-    fn steps_to<S: OdeSystem + ?Sized>(&mut self, sys: &S, t_end: f64, land: bool) -> Result<(), SolverError> {
+    /// Steps from the point to `t_end`: landing on it, or past it but not beyond `limit`.
+    fn steps_to<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t_end: f64,
+        land: bool,
+        limit: f64,
+    ) -> Result<(), SolverError> {
         let mut attempts: u64 = 0;
         let mut consecutive: u32 = 0;
         while self.mem.t < t_end {
@@ -556,8 +562,15 @@ impl Radau5 {
                 self.ctl.h = self.initial_step(sys, remaining);
             }
             let h_prop = self.ctl.h.min(self.options.h_max).max(self.smallest_step(remaining));
-            let (h, landing) = if !land { (h_prop, false) } else { landing_step(h_prop, remaining) };
-            let t_new = if landing { t_end } else { self.mem.t + h };
+            let (h, landing, target) = if land {
+                let (h, landing) = landing_step(h_prop, remaining);
+                (h, landing, t_end)
+            } else if self.mem.t + h_prop > limit {
+                (limit - self.mem.t, true, limit)
+            } else {
+                (h_prop, false, limit)
+            };
+            let t_new = if landing { target } else { self.mem.t + h };
             if let Attempt::Rejected(cause) = self.attempt(sys, h, t_new, h_prop, landing)? {
                 consecutive += 1;
                 let floor = self.smallest_step(remaining);

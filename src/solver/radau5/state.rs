@@ -48,7 +48,7 @@ impl Radau5 {
     /// Integrate the integrator's state to exactly `t_end`, as [`advance`](Self::advance)
     /// does a caller's. On error the state is the last accepted step.
     pub fn integrate_to<S: OdeSystem + ?Sized>(&mut self, sys: &S, t_end: f64) -> Result<(), SolverError> {
-        self.integrate_owned(sys, t_end, true)
+        self.integrate_owned(sys, t_end, true, f64::INFINITY)
     }
 
     /// Integrate the integrator's state until its time is at or past `t_end`, as
@@ -58,10 +58,34 @@ impl Radau5 {
         if t_end.is_finite() && t_end <= self.mem.t {
             return Ok(());
         }
-        self.integrate_owned(sys, t_end, false)
+        self.integrate_owned(sys, t_end, false, f64::INFINITY)
     }
 
-    fn integrate_owned<S: OdeSystem + ?Sized>(&mut self, sys: &S, t_end: f64, land: bool) -> Result<(), SolverError> {
+    /// As [`integrate_past`](Self::integrate_past), but no step ends beyond `t_limit`
+    /// (`>= t_end`): the last one is shortened to end on it where it would pass it. For a
+    /// system known only up to `t_limit` (a delay's horizon).
+    pub fn integrate_past_within<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t_end: f64,
+        t_limit: f64,
+    ) -> Result<(), SolverError> {
+        if t_end.is_finite() && t_end <= self.mem.t {
+            return Ok(());
+        }
+        if !(t_limit >= t_end) {
+            return Err(SolverError::InvalidInput { what: "the limit is before the end" });
+        }
+        self.integrate_owned(sys, t_end, false, t_limit)
+    }
+
+    fn integrate_owned<S: OdeSystem + ?Sized>(
+        &mut self,
+        sys: &S,
+        t_end: f64,
+        land: bool,
+        limit: f64,
+    ) -> Result<(), SolverError> {
         if sys.dim() != self.n {
             return Err(SolverError::InvalidInput { what: "system dimension differs from the solver's" });
         }
@@ -78,6 +102,6 @@ impl Radau5 {
             self.moved_to(self.mem.t);
         }
         self.ensure_rhs(sys, self.mem.t)?;
-        self.steps_to(sys, t_end, land)
+        self.steps_to(sys, t_end, land, limit)
     }
 }
