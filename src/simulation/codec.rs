@@ -23,6 +23,9 @@ impl<M: Model> Simulation<M> {
         }
         out.put_u64(self.x_out.len() as u64);
         out.put_f64s(&self.x_out);
+        if let Some(d) = &self.delays {
+            d.encode(out);
+        }
         self.solver.encode(out);
     }
 
@@ -44,6 +47,9 @@ impl<M: Model> Simulation<M> {
             return Err(format!("state has {n} entries, the model {}", sim.model.dim()));
         }
         sim.x_out = r.f64s(sim.model.dim(), "state at the communication point")?;
+        if let Some(d) = &mut sim.delays {
+            d.decode(&mut r)?;
+        }
         let mut rest = r.rest();
         let solver = Radau5::decode(&mut rest)?;
         if solver.dim() != sim.x_out.len() || solver.options() != sim.solver.options() {

@@ -1,6 +1,7 @@
 //! The model with its inputs extrapolated linearly over a step, as the integrator's ODE
 //! system.
 
+use super::delay::Delays;
 use super::{Model, Signals};
 use crate::solver::OdeSystem;
 
@@ -14,6 +15,8 @@ pub struct InputRamp<'a, M: Model> {
     pub slopes: M::Inputs,
     /// Time the inputs refer to.
     pub t0: f64,
+    /// The model's delay: its delayed inputs come from the samples the importer set.
+    pub delay: Option<&'a Delays>,
 }
 
 impl<M: Model> InputRamp<'_, M> {
@@ -23,6 +26,9 @@ impl<M: Model> InputRamp<'_, M> {
         let mut u = self.inputs;
         for i in 0..M::Inputs::LEN {
             *u.at_mut(i) = self.inputs.at(i) + self.slopes.at(i) * dt;
+        }
+        if let Some(d) = self.delay {
+            d.seen(t, &mut u);
         }
         u
     }

@@ -23,13 +23,15 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod codec;
+mod delay;
 mod error;
 mod input_ramp;
 pub mod model;
 
+pub use delay::{Delays, History};
 pub use error::{Cause, SimError};
 pub use input_ramp::InputRamp;
-pub use model::{Model, ModelError, Signals, SolverSettings};
+pub use model::{Delay, Model, ModelError, Signals, SolverSettings};
 
 use crate::solver::{Options, Radau5, Statistics};
 
@@ -50,6 +52,14 @@ use crate::solver::{Options, Radau5, Statistics};
 /// integrated state, never from an interpolated one. Inputs that change at
 /// every communication point (a closed loop) make it land on every one, and so
 /// does the parameter `solver.communication_points = land`.
+///
+/// # A delay
+///
+/// A model with a [`Delay`] (a transmission line to another model) sees its delayed inputs
+/// from the samples set at the communication points, `T` late, and its delayed outputs
+/// reach the importer `T` late ([`Delays`]). Everything the model needs up to `t + T` is
+/// known at `t`: the integrator steps past communication points up to that horizon, and new
+/// samples of the delayed inputs are no change of the inputs.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Simulation<M: Model> {
     model: M,
@@ -65,6 +75,8 @@ pub struct Simulation<M: Model> {
     inputs: M::Inputs,
     slopes: M::Inputs,
     t_inputs: f64,
+    /// The model's delay and its histories.
+    delays: Option<Delays>,
 }
 
 /// Time step of the central differences along the trajectory [s].
@@ -81,6 +93,7 @@ impl<M: Model> Simulation<M> {
     pub fn from_model(model: M) -> Result<Self, SimError> {
         let solver =
             Radau5::new(model.dim(), solver_options(&model)).map_err(|e| SimError::new(Cause::Solver(e), 0.0))?;
+        let delays = model.delay().map(Delays::new);
         Ok(Simulation {
             x_out: vec![0.0; model.dim()],
             model,
@@ -90,6 +103,7 @@ impl<M: Model> Simulation<M> {
             inputs: M::Inputs::default(),
             slopes: M::Inputs::ZERO,
             t_inputs: 0.0,
+            delays,
         })
     }
 
@@ -125,12 +139,22 @@ impl<M: Model> Simulation<M> {
         self.inputs = inputs;
         self.slopes = M::Inputs::ZERO;
         self.t_inputs = t0;
+        if let Some(d) = &mut self.delays {
+            // Before the first sample, the steady state of `x`.
+            let before = self.model.steady_delayed_inputs(x, &inputs);
+            d.restart(&before, &self.model.outputs(x, &before));
+        }
         Ok(())
+    }
+
+    /// The model's delay, if it has one.
+    pub fn delay(&self) -> Option<&Delay> {
+        self.delays.as_ref().map(|d| &d.delay)
     }
 
     /// The model with the inputs as they are set, as the integrator's ODE system.
     fn ramp(&self) -> InputRamp<'_, M> {
-        InputRamp { model: &self.model, inputs: self.inputs, slopes: self.slopes, t0: self.t_inputs }
+        InputRamp { model: &self.model, inputs: self.inputs, slopes: self.slopes, t0: self.t_inputs, delay: None }
     }
 
     /// Set the inputs at the current time and their time derivatives, which
@@ -145,8 +169,15 @@ impl<M: Model> Simulation<M> {
     pub fn set_inputs(&mut self, inputs: M::Inputs, slopes: M::Inputs) {
         // Differences at the level of rounding (values recomputed by the importer,
         // slopes as difference quotients of samples) are no change.
+        // Inputs the model ignores change nothing, and new samples of delayed inputs nothing
+        // that the model sees before t + T.
+        let (delays, model) = (self.delays.as_ref(), &self.model);
         let differ = |a: M::Inputs, b: M::Inputs, rel: f64| {
-            (0..M::Inputs::LEN).any(|i| (a.at(i) - b.at(i)).abs() > rel * a.at(i).abs().max(b.at(i).abs()))
+            (0..M::Inputs::LEN).any(|i| {
+                (a.at(i) - b.at(i)).abs() > rel * a.at(i).abs().max(b.at(i).abs())
+                    && model.reads_input(i)
+                    && !delays.is_some_and(|d| d.delays_input(i))
+            })
         };
         let jumped = differ(self.inputs(), inputs, 1e-12);
         let changed = jumped || differ(self.slopes, slopes, 1e-9);
@@ -200,7 +231,13 @@ impl<M: Model> Simulation<M> {
         let passed = self.solver.last_step_start().is_some_and(|t0| t0 < self.t_out);
         // The start of the step, as the integrator's state.
         let ok = passed && self.solver.rewind_to_last_step_start() && {
-            let ramp = InputRamp { model: &self.model, inputs: self.inputs, slopes: self.slopes, t0: self.t_inputs };
+            let ramp = InputRamp {
+                model: &self.model,
+                inputs: self.inputs,
+                slopes: self.slopes,
+                t0: self.t_inputs,
+                delay: self.delays.as_ref(),
+            };
             self.solver.integrate_to(&ramp, self.t_out).is_ok() && self.solver.time() == self.t_out
         };
         if !ok {
@@ -222,13 +259,22 @@ impl<M: Model> Simulation<M> {
         if t_end == self.t_out {
             return Ok(());
         }
-        let ramp = InputRamp { model: &self.model, inputs: self.inputs, slopes: self.slopes, t0: self.t_inputs };
+        let horizon = self.receive_delayed_inputs();
+        let ramp = InputRamp {
+            model: &self.model,
+            inputs: self.inputs,
+            slopes: self.slopes,
+            t0: self.t_inputs,
+            delay: self.delays.as_ref(),
+        };
         let land = self.inputs_changed || self.model.solver_settings().land_on_communication_points;
-        let result = if land {
-            // Inputs changed at t_out: land on t_end, where they may change again.
-            self.solver.integrate_to(&ramp, t_end)
-        } else {
-            self.solver.integrate_past(&ramp, t_end)
+        let result = match horizon {
+            // Inputs changed at t_out: land on t_end, where they may change again; beyond
+            // the delay's horizon the delayed inputs are extrapolated, and may change.
+            _ if land => self.solver.integrate_to(&ramp, t_end),
+            Some(limit) if t_end > limit => self.solver.integrate_to(&ramp, t_end),
+            Some(limit) => self.solver.integrate_past_within(&ramp, t_end, limit),
+            None => self.solver.integrate_past(&ramp, t_end),
         };
         if let Err(e) = result {
             // The integrator stays at its last accepted step, before t_end.
@@ -245,7 +291,37 @@ impl<M: Model> Simulation<M> {
             let what = "no dense output at the communication point".to_string();
             return Err(SimError::new(Cause::Argument(what), t_end));
         }
+        self.send_delayed_outputs();
         Ok(())
+    }
+
+    /// With a delay: the delayed inputs' sample at the communication point, and the time up
+    /// to which the model's inputs are known (`t_out + T`).
+    fn receive_delayed_inputs(&mut self) -> Option<f64> {
+        let inputs = self.inputs();
+        let d = self.delays.as_mut()?;
+        d.receive(self.t_out, &inputs);
+        Some(self.t_out + d.delay.time)
+    }
+
+    /// With a delay: the delayed outputs' sample at the communication point, as the model
+    /// computes them from the inputs it sees.
+    fn send_delayed_outputs(&mut self) {
+        let Some(d) = &self.delays else { return };
+        let mut seen = self.inputs();
+        d.seen(self.t_out, &mut seen);
+        let outputs = self.model.outputs(&self.x_out, &seen);
+        if let Some(d) = &mut self.delays {
+            d.send(self.t_out, &outputs);
+        }
+    }
+
+    /// `outputs` at the current time with the delayed ones as the importer sees them.
+    fn delivered(&self, mut outputs: M::Outputs) -> M::Outputs {
+        if let Some(d) = &self.delays {
+            d.deliver(self.t_out, &mut outputs);
+        }
+        outputs
     }
 
     /// Current time: the communication point reached [s].
@@ -265,12 +341,12 @@ impl<M: Model> Simulation<M> {
 
     /// Outputs at the current time.
     pub fn outputs(&self) -> M::Outputs {
-        self.model.outputs(&self.x_out, &self.inputs())
+        self.delivered(self.model.outputs(&self.x_out, &self.inputs()))
     }
 
     /// Outputs of the current state with other inputs (direct feedthrough).
     pub fn outputs_with_inputs(&self, inputs: &M::Inputs) -> M::Outputs {
-        self.model.outputs(&self.x_out, inputs)
+        self.delivered(self.model.outputs(&self.x_out, inputs))
     }
 
     /// Time derivatives of the outputs: central differences along `x' = f(x, u)`
@@ -279,7 +355,11 @@ impl<M: Model> Simulation<M> {
         let n = self.model.dim();
         let u = self.inputs();
         let mut f = vec![0.0; n];
-        self.model.derivatives(&self.x_out, &u, &mut f);
+        let mut seen = u;
+        if let Some(d) = &self.delays {
+            d.seen(self.t_out, &mut seen);
+        }
+        self.model.derivatives(&self.x_out, &seen, &mut f);
         let h = DT_OUTPUT_DERIVATIVE;
         let shifted = |sign: f64| {
             let x: Vec<f64> = self.x_out.iter().zip(&f).map(|(x, d)| x + sign * h * d).collect();
@@ -293,6 +373,9 @@ impl<M: Model> Simulation<M> {
         let mut d = M::Outputs::ZERO;
         for i in 0..M::Outputs::LEN {
             *d.at_mut(i) = (plus.at(i) - minus.at(i)) / (2.0 * h);
+        }
+        if let Some(delays) = &self.delays {
+            delays.deliver_slopes(self.t_out, &mut d);
         }
         d
     }

@@ -41,6 +41,26 @@ pub struct SolverSettings {
     pub land_on_communication_points: bool,
 }
 
+/// A pure time delay between the importer and the model: the wave delay of a transmission
+/// line whose far end is another model (Hopsan's TLM coupling). The model sees the
+/// `inputs` as they were `time` ago, interpolated linearly in the samples the importer set
+/// at the communication points; the importer sees the `outputs` `time` after the model
+/// computed them. Over a communication step of at most `time` everything the model needs
+/// was set before the step, so the exchange is exact whatever the importer holds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Delay {
+    /// The delay [s], positive.
+    pub time: f64,
+    /// Positions of the delayed inputs in the model's inputs.
+    pub inputs: &'static [usize],
+    /// Positions of the delayed outputs in the model's outputs.
+    pub outputs: &'static [usize],
+    /// What delays them, for messages.
+    pub what: &'static str,
+    /// What the importer can do about a communication step longer than the delay.
+    pub remedy: &'static str,
+}
+
 /// A system of ordinary differential equations `x' = f(x, u)`, `y = g(x, u)` with its
 /// parameters: what [`Simulation`](super::Simulation) integrates and the FMI layer exports.
 ///
@@ -76,6 +96,20 @@ pub trait Model: Clone + Debug + PartialEq + Send + Sync + 'static {
     fn equilibrium(&self, u: &Self::Inputs) -> Result<Vec<f64>, ModelError>;
     /// Tolerance and work limit for the integrator.
     fn solver_settings(&self) -> SolverSettings;
+    /// Whether the model reads input `i` (position in its inputs) at all: a change of one it
+    /// ignores is no change for the integrator.
+    fn reads_input(&self, _i: usize) -> bool {
+        true
+    }
+    /// The model's delay, if it has one (see [`Delay`]).
+    fn delay(&self) -> Option<Delay> {
+        None
+    }
+    /// The delayed inputs' values before the first sample, in the steady state `x` at the
+    /// inputs `u` (what a transmission line carried in that steady state).
+    fn steady_delayed_inputs(&self, _x: &[f64], u: &Self::Inputs) -> Self::Inputs {
+        *u
+    }
     /// Inputs beyond what the model is rated for, in words (the simulation goes on).
     fn input_warning(&self, _u: &Self::Inputs) -> Option<String> {
         None
