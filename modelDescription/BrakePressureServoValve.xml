@@ -45,6 +45,10 @@
       <Item name="TSBPSV" value="1" description="two-stage valve with feedback channels at both spool ends (Eq 5)"/>
       <Item name="prototype" value="2" description="prototype valve with feedback spring, no end feedback channels (Eq 17)"/>
     </Type>
+    <Type name="LoadType" description="What is at the far end of the brake line">
+      <Item name="rig" value="1" description="the paper's test rig: the brake actuator (Eq 8-9) at the end of the lumped brake line, F_load the force of a coupled brake model on its piston"/>
+      <Item name="port" value="2" description="a hydraulic port: the brake line is a transmission line (delay brake_port.T, impedance brake_port.Zc) ending at the importer's brake model, which answers p = c - Zc*q"/>
+    </Type>
     <Type name="CommunicationPoints" description="How the integrator treats a communication point at which the inputs go on as they were">
       <Item name="interpolate" value="1" description="step past it at the size the error control chooses and report it from the dense output (order 3)"/>
       <Item name="land" value="2" description="shorten a step to end exactly on it"/>
@@ -153,7 +157,39 @@
     <Variable name="solver.max_steps" type="Integer" causality="parameter" variability="tunable" start="500000" min="1" max="100000000" source="chosen: far above the 5 000 steps of the paper's longest experiment" description="largest number of integrator step attempts within one communication step; beyond it the step fails (fmi2Discard); tunable"/>
     <Variable name="return_line.segments" type="Integer" causality="parameter" variability="fixed" start="4" min="1" max="16" source="chosen: convergence study in validation/MODEL.md" description="number of lumped segments of the return line"/>
     <Variable name="brake_line.segments" type="Integer" causality="parameter" variability="fixed" start="4" min="1" max="16" source="chosen: convergence study in validation/MODEL.md" description="number of lumped segments of the brake line"/>
+
+    <!-- the hydraulic brake port (load = port; validation/MODEL.md, Brake port) -->
+    <Variable name="load" type="Enumeration" declaredType="LoadType" causality="parameter" variability="fixed" start="1" source="chosen: the paper's rig by default; port couples the importer's own brake model by pressure and flow" description="far end of the brake line: 1 = rig (the actuator of Eq 8-9, F_load its input), 2 = port (transmission line to the importer's brake model: brake_port.p, brake_port.q in, brake_port.c out)"/>
+    <Variable name="brake_line.p_wave" type="Real" causality="parameter" variability="fixed" unit="Pa" displayUnit="MPa" start="5e6" min="0" max="35e6" source="chosen: middle of the brake pressure range 0.6-10 MPa; the entrained air's compliance is small above about 2 MPa" description="gauge pressure at which the port's transmission line takes the oil's effective bulk modulus for its wave speed and impedance (load = port)"/>
+    <Variable name="brake_port.p" type="Real" causality="input" variability="continuous" unit="Pa" displayUnit="MPa" start="0" min="-1e5" max="1e8" nominal="1e7" description="gauge pressure at the brake's inlet, from the importer's brake model (load = port; ignored for rig)"/>
+    <Variable name="brake_port.q" type="Real" causality="input" variability="continuous" unit="m3/s" displayUnit="L/min" start="0" min="-1e-2" max="1e-2" nominal="1e-5" description="flow from the brake line into the brake, from the importer's brake model (load = port; ignored for rig)"/>
+    <Variable name="brake_port.c" type="Real" causality="output" variability="continuous" unit="Pa" displayUnit="MPa" nominal="1e7" dependsOn="" description="wave the brake line delivers at the brake end: the brake's inlet pressure is p = c - Zc*q (load = port; 0 for rig)"/>
+    <Variable name="brake_port.Zc" type="Real" causality="calculatedParameter" variability="fixed" unit="Pa.s/m3" source="validation/MODEL.md, Brake port: Zc = rho*a/A, a = sqrt(K(p_wave)/rho)" description="characteristic impedance of the brake line as a transmission line"/>
+    <Variable name="brake_port.T" type="Real" causality="calculatedParameter" variability="fixed" unit="s" displayUnit="ms" source="validation/MODEL.md, Brake port: T = L/a" description="wave delay of the brake line, brake_line.L over the wave speed; the exchange is exact for communication steps up to T"/>
   </Variables>
+
+  <!-- Connectors, written as terminalsAndIcons/terminalsAndIcons.xml (FMI 3.0 format) in
+       both FMUs: <Terminal name matchingRule [kind] [description]> with a <Member variable
+       [member] kind="signal|inflow|outflow"> per input or output. -->
+  <Terminals>
+    <Terminal name="brake_port" matchingRule="plug" kind="_bpsv.HydraulicTransmissionLine" description="hydraulic port at the brake end of the brake line (load = port): the brake answers p = c - Zc*q, Zc and the delay T are brake_port.Zc and brake_port.T">
+      <Member variable="brake_port.p" member="p" kind="signal"/>
+      <Member variable="brake_port.q" member="q" kind="inflow"/>
+      <Member variable="brake_port.c" member="c" kind="signal"/>
+    </Terminal>
+    <Terminal name="torque_motor" matchingRule="plug" kind="_bpsv.ControlCurrent" description="the servo amplifier's control current into the torque-motor coils">
+      <Member variable="current" member="i" kind="signal"/>
+    </Terminal>
+    <Terminal name="supply" matchingRule="plug" kind="_bpsv.PressureSource" description="the hydraulic supply at port P (ideal pressure source)">
+      <Member variable="p_supply" member="p" kind="signal"/>
+      <Member variable="Q_supply" member="q" kind="outflow"/>
+    </Terminal>
+    <Terminal name="piston" matchingRule="plug" kind="_bpsv.TranslationalForce" description="the rig's brake piston (load = rig): the force of a coupled brake model against its stroke, and the piston's motion">
+      <Member variable="F_load" member="f" kind="signal"/>
+      <Member variable="y_piston" member="s" kind="signal"/>
+      <Member variable="v_piston" member="v" kind="signal"/>
+    </Terminal>
+  </Terminals>
 
   <States>
     <State name="torque_motor.theta" unit="rad" nominal="1e-3" layout="THETA" description="armature / jet-pipe deflection angle (Eq 2)"/>

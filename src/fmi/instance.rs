@@ -220,6 +220,7 @@ impl<M: FmuModel> Instance<M> {
             if !may_set(self.state, v) {
                 return Err(match v.causality {
                     Causality::Output => format!("{} is an output and cannot be set", v.name),
+                    Causality::CalculatedParameter => format!("{} is a calculated parameter and cannot be set", v.name),
                     Causality::Local => format!("{} is a local variable and cannot be set", v.name),
                     Causality::Parameter if self.state.is_in(State::StepComplete.bit() | State::EventMode.bit()) => {
                         format!(

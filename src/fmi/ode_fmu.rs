@@ -65,6 +65,9 @@ pub struct OdeFmu<M: Exported> {
     /// The importer was told that an input exceeds what the model is rated for (once per
     /// instance; not part of the serialized state).
     input_warning_given: bool,
+    /// The importer was told that a communication step exceeds the model's delay (once per
+    /// instance; not part of the serialized state).
+    delay_warning_given: bool,
     /// Warnings for the layer to log after the call (see `FmuModel::take_warnings`).
     warnings: Vec<String>,
     /// The tolerance parameter was set with fmi2SetReal: it wins over
@@ -128,6 +131,34 @@ impl<M: Exported> OdeFmu<M> {
             Phase::Continuous(c) => Point { model: &c.model, x: &c.x, inputs },
             Phase::Setup { preview: None } => return Err("no initial state".into()),
         })
+    }
+
+    /// The outputs now; a delayed output as the importer sees it (see [`Simulation`]).
+    fn outputs_now(&mut self) -> Result<M::Outputs, String> {
+        let inputs = self.inputs;
+        self.point()?;
+        Ok(match &self.phase {
+            Phase::Setup { preview: Some(sim) } | Phase::Stepping(sim) => sim.outputs_with_inputs(&inputs),
+            Phase::Continuous(c) => c.model.outputs(&c.x, &inputs),
+            Phase::Setup { preview: None } => return Err("no initial state".into()),
+        })
+    }
+
+    /// A warning, the first time a communication step exceeds the model's delay.
+    fn check_delay(&mut self, h: f64) {
+        let Phase::Stepping(sim) = &self.phase else { return };
+        let Some(delay) = sim.delay().copied() else { return };
+        if h > delay.time && !self.delay_warning_given {
+            self.delay_warning_given = true;
+            self.warnings.push(format!(
+                "the communication step h = {} exceeds {}, T = {}: the exchange is no longer exact, the FMU \
+                 extrapolates the delayed inputs beyond their last sample; {} (reported once per instance)",
+                quantity(h, Some("s")),
+                delay.what,
+                quantity(delay.time, Some("s")),
+                delay.remedy
+            ));
+        }
     }
 
     /// The built model, once initialized.
@@ -203,6 +234,7 @@ impl<M: Exported> FmuModel for OdeFmu<M> {
             inputs_unapplied: false,
             phase: Phase::Setup { preview: None },
             input_warning_given: false,
+            delay_warning_given: false,
             warnings: Vec::new(),
             tolerance_set: false,
         }
@@ -257,6 +289,13 @@ impl<M: Exported> FmuModel for OdeFmu<M> {
                 Phase::Stepping(sim)
             }
             Interface::ModelExchange => {
+                if let Some(delay) = sim.delay() {
+                    return Err(format!(
+                        "Model Exchange cannot carry {}: the importer's solver integrates without communication \
+                         points, at which the delayed samples are taken; use co-simulation for it",
+                        delay.what
+                    ));
+                }
                 Phase::Continuous(Continuous::new(sim.model().clone(), sim.time(), sim.state().to_vec()))
             }
         };
@@ -311,6 +350,7 @@ impl<M: Exported> FmuModel for OdeFmu<M> {
     }
 
     fn do_step(&mut self, t_end: f64) -> Result<(), Failure> {
+        self.check_delay(t_end - self.time());
         let Phase::Stepping(sim) = &mut self.phase else {
             return Err("not initialized for co-simulation".into());
         };
@@ -336,10 +376,9 @@ impl<M: Exported> FmuModel for OdeFmu<M> {
             *value = match v.causality {
                 Causality::Parameter => self.params.real(vr),
                 Causality::Input => position(M::INPUTS, vr).map(|i| self.inputs.at(i)),
-                Causality::Output => {
+                Causality::Output | Causality::CalculatedParameter => {
                     if outputs.is_none() {
-                        let p = self.point()?;
-                        outputs = Some(p.model.outputs(p.x, &p.inputs));
+                        outputs = Some(self.outputs_now()?);
                     }
                     position(M::OUTPUTS, vr).zip(outputs).map(|(i, y)| y.at(i))
                 }
@@ -371,6 +410,7 @@ impl<M: Exported> FmuModel for OdeFmu<M> {
                     *inputs.at_mut(i) = value;
                 }
                 Causality::Output => return Err(format!("{} is an output", v.name)),
+                Causality::CalculatedParameter => return Err(format!("{} is a calculated parameter", v.name)),
                 Causality::Local => return Err(format!("{} is a local variable and cannot be set", v.name)),
             }
         }

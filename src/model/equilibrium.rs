@@ -170,7 +170,7 @@ impl Valve {
         let mut x = guess;
         let mut last = newton.clone();
         let mut settling = String::new();
-        let ramp = crate::simulation::InputRamp { model: self, inputs: *u, slopes: Inputs::ZERO, t0: 0.0 };
+        let ramp = crate::simulation::InputRamp { model: self, inputs: *u, slopes: Inputs::ZERO, t0: 0.0, delay: None };
         let (mut t, mut h) = (0.0, 0.0);
         for t_end in SETTLE_TIMES {
             // One integrator per settling time, with what is left of the step budget,

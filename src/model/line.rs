@@ -35,6 +35,16 @@ struct Friction {
     drop_per_fre_velocity: f64,
 }
 
+/// f·Re at the mean velocity `v`: the larger of laminar 64 and Blasius 0.316·Re^¾, blended
+/// by a 4-norm; (0.316·Re^¾)⁴ = 0.316⁴·Re³ needs no power function.
+#[inline]
+fn friction_re(v: f64, c: &Friction) -> f64 {
+    let re = (v * v + 1e-12).sqrt() * c.re_per_velocity;
+    const LAMINAR4: f64 = 64.0 * 64.0 * 64.0 * 64.0;
+    const BLASIUS4: f64 = 0.316 * 0.316 * 0.316 * 0.316;
+    (LAMINAR4 + BLASIUS4 * re * re * re).sqrt().sqrt()
+}
+
 impl Line {
     /// A line of `segments` segments; `v_start`, `v_end` are the volumes at its ends.
     pub fn new(segments: usize, d: f64, length: f64, v_start: f64, v_end: f64) -> Line {
@@ -46,6 +56,13 @@ impl Line {
         node_volume[segments] = v_end + 0.5 * v_seg;
         let inv_node_volume = node_volume.iter().map(|v| 1.0 / v).collect();
         Line { segments, d, area, l_seg, node_volume, inv_node_volume }
+    }
+
+    /// No segments: one node of volume `v` (the valve's port where the brake line is a
+    /// transmission line, `load = port`).
+    pub fn port_node(d: f64, v: f64) -> Line {
+        let area = std::f64::consts::FRAC_PI_4 * d * d;
+        Line { segments: 0, d, area, l_seg: 0.0, node_volume: vec![v], inv_node_volume: vec![1.0 / v] }
     }
 
     /// Volume of the line itself [m³].
@@ -69,13 +86,14 @@ impl Line {
     #[inline]
     fn friction_drop(&self, q: f64, c: &Friction) -> f64 {
         let v = q * c.inv_area;
-        let re = (v * v + 1e-12).sqrt() * c.re_per_velocity;
-        // f·Re, the larger of laminar 64 and Blasius 0.316·Re^¾, blended by a
-        // 4-norm; (0.316·Re^¾)⁴ = 0.316⁴·Re³ needs no power function.
-        const LAMINAR4: f64 = 64.0 * 64.0 * 64.0 * 64.0;
-        const BLASIUS4: f64 = 0.316 * 0.316 * 0.316 * 0.316;
-        let f_re = (LAMINAR4 + BLASIUS4 * re * re * re).sqrt().sqrt();
-        f_re * c.drop_per_fre_velocity * v
+        friction_re(v, c) * c.drop_per_fre_velocity * v
+    }
+
+    /// Wall friction over one segment per unit flow at flow `q` [Pa·s/m³]: the laminar
+    /// `128·μ·l/(π·d⁴)` at small flows, more where the flow turns turbulent.
+    pub fn friction_resistance(&self, q: f64, rho: f64, nu: f64) -> f64 {
+        let c = self.friction_constants(rho, nu);
+        friction_re(q * c.inv_area, &c) * c.drop_per_fre_velocity * c.inv_area
     }
 
     /// Rates of the line's states.

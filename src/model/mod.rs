@@ -11,6 +11,7 @@
 //! | [`prototype`] | Eq 17, 19 | the prototype's power stage |
 //! | [`actuator`] | Eq 8-9 | brake piston and load |
 //! | [`line`] | Table 3 | brake and return lines, lumped segments |
+//! | [`transmission_line`] | | the brake line to the importer's brake (`load = port`) |
 //! | [`relief_valve`] | Eq 10-16 | DBD relief valve, back pressure |
 //! | [`oil`] | | compressibility with entrained air, down to the vapour pressure |
 //!
@@ -25,6 +26,7 @@ pub mod relief_valve;
 pub mod smooth;
 pub mod spool;
 pub mod torque_motor;
+pub mod transmission_line;
 
 mod equilibrium;
 mod layout;
@@ -37,10 +39,11 @@ pub use layout::Layout;
 
 pub use crate::simulation::ModelError;
 
-use crate::interface::{CommunicationPoints, Inputs, Outputs, Parameters, ValveType, STATES};
-use crate::simulation::{Model, SolverSettings};
+use crate::interface::{vr, CommunicationPoints, Inputs, LoadType, Outputs, Parameters, ValveType, STATES};
+use crate::simulation::{Delay, Model, SolverSettings};
 use line::Line;
 use oil::Oil;
+use transmission_line::TransmissionLine;
 
 /// The assembled valve-actuator-return-line system: parameters and what is derived from them.
 #[derive(Clone, Debug, PartialEq)]
@@ -50,8 +53,14 @@ pub struct Valve {
     pub params: Parameters,
     /// Where each state lives in the state vector.
     pub layout: Layout,
-    /// Brake line from port B to the actuator chamber.
+    /// Brake line from port B to the actuator chamber (`load = rig`), or port B's node alone
+    /// where the line is a transmission line to the importer's brake (`load = port`).
     pub brake_line: Line,
+    /// The brake line as a transmission line: its constants for `brake_port.Zc` and
+    /// `brake_port.T` (both loads), the port's equations where `port` is set.
+    pub transmission_line: TransmissionLine,
+    /// `load = port`: the brake line ends at the importer's brake model.
+    pub port: bool,
     /// Return line from port H to the relief valve inlet.
     pub return_line: Line,
     /// Relief valve spring preload holding `p_set` at the quiescent flow [m].
@@ -128,16 +137,23 @@ impl Valve {
         if p.oil.p_vapour >= p.oil.p_atm {
             return err(format!("oil.p_vapour = {} Pa must be below oil.p_atm = {} Pa", p.oil.p_vapour, p.oil.p_atm));
         }
-        let (nb, nr) = (p.brake_line.segments as usize, p.return_line.segments as usize);
-        let brake_pipe_volume = std::f64::consts::FRAC_PI_4 * p.brake_line.d.powi(2) * p.brake_line.L;
-        let chamber = p.actuator.Vgb - brake_pipe_volume;
-        if chamber <= 0.05 * p.actuator.Vgb {
-            return err(format!(
-                "actuator.Vgb = {:.3e} m3 is the brake cavity including the brake line, whose own volume is {:.3e} m3: it must be larger",
-                p.actuator.Vgb, brake_pipe_volume
-            ));
-        }
-        let brake_line = Line::new(nb, p.brake_line.d, p.brake_line.L, p.brake_line.V_port, chamber);
+        let port = p.load == LoadType::Port;
+        let (nb, nr) = (if port { 0 } else { p.brake_line.segments as usize }, p.return_line.segments as usize);
+        let brake_line = if port {
+            Line::port_node(p.brake_line.d, p.brake_line.V_port)
+        } else {
+            let brake_pipe_volume = std::f64::consts::FRAC_PI_4 * p.brake_line.d.powi(2) * p.brake_line.L;
+            let chamber = p.actuator.Vgb - brake_pipe_volume;
+            if chamber <= 0.05 * p.actuator.Vgb {
+                return err(format!(
+                    "actuator.Vgb = {:.3e} m3 is the brake cavity including the brake line, whose own volume is {:.3e} m3: it must be larger",
+                    p.actuator.Vgb, brake_pipe_volume
+                ));
+            }
+            Line::new(nb, p.brake_line.d, p.brake_line.L, p.brake_line.V_port, chamber)
+        };
+        let oil = Oil::new(&p.oil);
+        let transmission_line = TransmissionLine::new(&p.brake_line, &p.oil, &oil);
         let return_line = Line::new(nr, p.return_line.d, p.return_line.L, p.return_line.V_port, p.relief_valve.Vh);
         let quiescent_flow = jet_pipe::nozzle_flow(&p.jet_pipe, p.oil.rho, p.jet_pipe.p_ref, p.relief_valve.p_set);
         let (relief_preload, _) =
@@ -146,6 +162,8 @@ impl Valve {
         Ok(Valve {
             layout: Layout::new(nb, nr),
             brake_line,
+            transmission_line,
+            port,
             return_line,
             relief_preload,
             relief_conductance,
@@ -160,7 +178,7 @@ impl Valve {
                 piston_stop: actuator::stop_damping(&p.actuator),
                 cone_stop: relief_valve::stop_damping(&p.relief_valve),
                 cone: relief_valve::cone_angle(&p.relief_valve),
-                oil: Oil::new(&p.oil),
+                oil,
                 jet: spool::flow_force_coefficient(&p.spool),
             },
             params,
@@ -215,7 +233,7 @@ impl Valve {
                 self.smoothing,
             ),
             control: self.relief_conductance * (p_relief - x[Layout::P_CONTROL]),
-            actuator_leakage: p.actuator.Cb * x[l.brake_p + l.nb],
+            actuator_leakage: if self.port { 0.0 } else { p.actuator.Cb * x[l.brake_p + l.nb] },
             spool_flow_force: m.flow_force,
         }
     }
@@ -285,10 +303,15 @@ impl Valve {
         dx[Layout::P_PILOT] = jet_pipe::load_pressure_rate(&p.jet_pipe, beta, f.pilot, p.spool.A1, vv);
         dx[Layout::X_SPOOL] = vv;
         dx[Layout::V_SPOOL] = spool_acc;
-        // Brake actuator (Eq 8-9): its chamber is the brake line's last node.
-        dx[Layout::Y_PISTON] = vy;
-        dx[Layout::V_PISTON] =
-            actuator::acceleration(&p.actuator, p_brake, u.F_load, y, vy, d.piston_stop, self.smoothing);
+        // Brake actuator (Eq 8-9): its chamber is the brake line's last node. With the
+        // importer's brake on the port its states rest at 0.
+        let (dy, dvy) = if self.port {
+            (0.0, 0.0)
+        } else {
+            (vy, actuator::acceleration(&p.actuator, p_brake, u.F_load, y, vy, d.piston_stop, self.smoothing))
+        };
+        dx[Layout::Y_PISTON] = dy;
+        dx[Layout::V_PISTON] = dvy;
         // Relief valve (Eq 12-13).
         dx[Layout::X_RELIEF] = vj;
         dx[Layout::V_RELIEF] = relief_valve::acceleration(
@@ -308,9 +331,14 @@ impl Valve {
             vj,
         );
 
-        // Brake line: load flow QL in at port B (Eq 7), actuator flow out (Eq 8).
+        // Brake line: load flow QL in at port B (Eq 7), actuator flow out (Eq 8), or the
+        // flow into the transmission line to the importer's brake.
         let (bp, bq) = (l.brake_p, l.brake_q);
-        let q_actuator = actuator::consumed_flow(&p.actuator, p_brake, vy);
+        let q_actuator = if self.port {
+            self.transmission_line.flow_into_line(p_b, self.arriving_wave(u))
+        } else {
+            actuator::consumed_flow(&p.actuator, p_brake, vy)
+        };
         let (dbp, rest) = dx[bp..].split_at_mut(l.nb + 1);
         self.brake_line.rates(
             &d.oil,
@@ -343,8 +371,10 @@ impl Valve {
     pub fn outputs(&self, x: &[f64], u: &Inputs) -> Outputs {
         let l = &self.layout;
         let f = self.flows(x, u);
+        let tl = &self.transmission_line;
         Outputs {
-            p_brake: x[l.brake_p + l.nb],
+            // With the importer's brake on the port, its own pressure.
+            p_brake: if self.port { u.brake_port_p } else { x[l.brake_p + l.nb] },
             p_port_B: x[l.brake_p],
             p_return: x[l.return_p],
             p_relief: x[l.return_p + l.nr],
@@ -357,7 +387,17 @@ impl Valve {
             Q_relief: f.relief,
             x_relief: x[Layout::X_RELIEF],
             Q_supply: f.supply_to_brake + f.nozzle,
+            // The wave leaving the valve end now; the simulation delivers it T later.
+            brake_port_c: if self.port { tl.leaving_wave(x[l.brake_p], self.arriving_wave(u)) } else { 0.0 },
+            brake_port_Zc: tl.impedance,
+            brake_port_T: tl.delay,
         }
+    }
+
+    /// The wave arriving at the valve end of the transmission line, from the brake's
+    /// pressure and flow as the model sees them (`T` late, `load = port`).
+    fn arriving_wave(&self, u: &Inputs) -> f64 {
+        self.transmission_line.arriving_wave(u.brake_port_p, u.brake_port_q)
     }
 
     /// Oil volume stored in the circuit beyond its volume at 0 Pa [m³]: compression
@@ -369,7 +409,7 @@ impl Valve {
         let p = &self.params;
         let l = &self.layout;
         let oil = &self.derived.oil;
-        let mut v = p.actuator.Ag * x[Layout::Y_PISTON];
+        let mut v = if self.port { 0.0 } else { p.actuator.Ag * x[Layout::Y_PISTON] };
         for k in 0..=l.nb {
             v += self.brake_line.node_volume[k] * oil.stored(x[l.brake_p + k]);
         }
@@ -380,6 +420,22 @@ impl Valve {
         v + p.relief_valve.Vcj * oil.stored(x[Layout::P_CONTROL]) + p.relief_valve.Aj * x[Layout::X_RELIEF]
     }
 }
+
+/// Position of the input or output of value reference `vr` in its signals.
+const fn position(vrs: &[u32], vr: u32) -> usize {
+    let mut i = 0;
+    while vrs[i] != vr {
+        i += 1;
+    }
+    i
+}
+
+/// The port's inputs the model sees delayed (`brake_port.p`, `brake_port.q`).
+const PORT_INPUTS: [usize; 2] = [position(&Inputs::VRS, vr::BRAKE_PORT_P), position(&Inputs::VRS, vr::BRAKE_PORT_Q)];
+/// The rig's piston force (`F_load`).
+const F_LOAD: usize = position(&Inputs::VRS, vr::F_LOAD);
+/// The port's output the importer sees delayed (`brake_port.c`).
+const PORT_OUTPUTS: [usize; 1] = [position(&Outputs::VRS, vr::BRAKE_PORT_C)];
 
 impl Model for Valve {
     type Params = Parameters;
@@ -398,14 +454,41 @@ impl Model for Valve {
     fn retune(&self, params: Parameters) -> Result<Valve, ModelError> {
         let old = &self.params;
         if params.valve != old.valve
+            || params.load != old.load
             || params.brake_line.segments != old.brake_line.segments
             || params.return_line.segments != old.return_line.segments
         {
-            return Err(ModelError("the valve type and the segment counts cannot change during a simulation".into()));
+            return Err(ModelError(
+                "the valve type, the load and the segment counts cannot change during a simulation".into(),
+            ));
         }
         let mut valve = Valve::new(params)?;
         valve.smoothing = self.smoothing;
         Ok(valve)
+    }
+    /// The rig reads `F_load` and not the port's inputs; the port the other way round.
+    fn reads_input(&self, i: usize) -> bool {
+        match i {
+            F_LOAD => !self.port,
+            i if PORT_INPUTS.contains(&i) => self.port,
+            _ => true,
+        }
+    }
+    /// With the importer's brake on the port, the brake line's wave delay: the model sees
+    /// the brake's `brake_port.p` and `brake_port.q` `T` late, and the importer the wave
+    /// `brake_port.c` `T` after the valve end sent it.
+    fn delay(&self) -> Option<Delay> {
+        self.port.then_some(Delay {
+            time: self.transmission_line.delay,
+            inputs: &PORT_INPUTS,
+            outputs: &PORT_OUTPUTS,
+            what: "the brake line as a transmission line (load = port) with the wave delay brake_port.T",
+            remedy: "take communication steps of at most brake_port.T, or lengthen the line (brake_line.L)",
+        })
+    }
+    /// Before the first sample the brake rests at the valve's port pressure, taking no flow.
+    fn steady_delayed_inputs(&self, x: &[f64], u: &Inputs) -> Inputs {
+        Inputs { brake_port_p: x[self.layout.brake_p], brake_port_q: 0.0, ..*u }
     }
     fn dim(&self) -> usize {
         self.layout.dim
@@ -422,7 +505,14 @@ impl Model for Valve {
     fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
         Valve::jacobian_pattern(self)
     }
+    /// With the importer's brake on the port: the steady state with the brake at rest,
+    /// taking no flow from the line.
     fn equilibrium(&self, u: &Inputs) -> Result<Vec<f64>, ModelError> {
+        if self.port {
+            let mut at_rest = self.clone();
+            at_rest.transmission_line.at_rest = true;
+            return Valve::equilibrium(&at_rest, u);
+        }
         Valve::equilibrium(self, u)
     }
     fn solver_settings(&self) -> SolverSettings {

@@ -92,19 +92,22 @@ mod tests {
                 }
             };
             let mut sim = Simulation::<Valve>::new(p.clone()).unwrap();
-            sim.initialize(0.0, Inputs { current: 0.0, p_supply: 15e6, F_load: 0.0 }).unwrap();
+            sim.initialize(0.0, Inputs { current: 0.0, p_supply: 15e6, F_load: 0.0, ..Inputs::default() }).unwrap();
             let t_end = if ramp { 4.5 } else { 0.6 };
             let dt = 0.02;
             for k in 1..=((t_end / dt) as usize) {
                 let t = k as f64 * dt;
-                sim.set_inputs(Inputs { current: current(t), p_supply: 15e6, F_load: 0.0 }, Inputs::ZERO);
+                sim.set_inputs(
+                    Inputs { current: current(t), p_supply: 15e6, F_load: 0.0, ..Inputs::default() },
+                    Inputs::ZERO,
+                );
                 sim.advance(t).unwrap();
                 out.push((sim.state().to_vec(), sim.inputs()));
             }
         }
         let valve = Valve::new(p.clone()).unwrap();
         for (i, ps) in [(-0.04, 15e6), (0.0, 5e6), (0.002, 15e6), (0.02, 21e6), (0.04, 10e6)] {
-            let u = Inputs { current: i, p_supply: ps, F_load: 0.0 };
+            let u = Inputs { current: i, p_supply: ps, F_load: 0.0, ..Inputs::default() };
             out.push((valve.equilibrium(&u).unwrap(), u));
         }
         out

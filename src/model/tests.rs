@@ -6,7 +6,7 @@ use crate::simulation::{InputRamp, Simulation};
 use crate::solver::{OdeSystem, Options, Radau5};
 
 fn inputs(current: f64, p_supply: f64) -> Inputs {
-    Inputs { current, p_supply, F_load: 0.0 }
+    Inputs { current, p_supply, F_load: 0.0, ..Inputs::default() }
 }
 
 fn params(valve: ValveType) -> Parameters {
@@ -209,7 +209,7 @@ fn oil_volume_balance_closes_over_a_40_ma_step() {
     let mut nominal = v.nominal();
     nominal.push(1e-6);
     let mut solver = Radau5::new(n + 1, Options::from_nominals(1e-9, &nominal)).unwrap();
-    let frozen = InputRamp { model: &v, inputs: inputs(0.04, 15e6), slopes: Inputs::ZERO, t0: 0.0 };
+    let frozen = InputRamp { model: &v, inputs: inputs(0.04, 15e6), slopes: Inputs::ZERO, t0: 0.0, delay: None };
     let mut t = 0.0;
     solver.advance(&WithVolumeIntegral(frozen), &mut t, &mut x, 0.5).unwrap();
     let stored = v.stored_volume(&x[..n]) - stored0;
@@ -499,8 +499,8 @@ fn oil_volume_balance_closes_when_the_return_line_column_separates() {
         let mut nominal = v.nominal();
         nominal.push(1e-6);
         let mut solver = Radau5::new(n + 1, Options::from_nominals(1e-9, &nominal)).unwrap();
-        let u = Inputs { current: -0.04, p_supply: 15e6, F_load: 20e3 };
-        let frozen = InputRamp { model: &v, inputs: u, slopes: Inputs::ZERO, t0: 0.0 };
+        let u = Inputs { current: -0.04, p_supply: 15e6, F_load: 20e3, ..Inputs::default() };
+        let frozen = InputRamp { model: &v, inputs: u, slopes: Inputs::ZERO, t0: 0.0, delay: None };
         let system = WithVolumeIntegral(frozen);
         let (mut t, mut lowest) = (0.0, f64::MAX);
         for k in 1..=400 {
