@@ -25,6 +25,7 @@ if TYPE_CHECKING:
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
+import brake_port  # noqa: E402
 import campaign_report  # noqa: E402
 import master  # noqa: E402
 from campaign_run import run_one  # noqa: E402
@@ -75,11 +76,12 @@ def connect(scheduler: str | None, workers: int | None) -> "Client":
 
 def run_campaign(
     spec: Spec, out: str, client: "Client", valve_fmu: str, wheel_fmu: str,
-    on_row: Callable[[dict, "Client"], None] | None = None,
+    on_row: Callable[[dict, "Client"], None] | None = None, brake_fmu: str | None = None,
 ) -> dict:
     """Submit every run of `spec` that `out` lacks, append each row as it arrives and
     rewrite `out`. on_row(row, client), if given, is called after each row is written (an
-    exception from it stops the campaign, which a rerun resumes). Returns counts."""
+    exception from it stops the campaign, which a rerun resumes). brake_fmu is the aircraft
+    brake FMU of a spec with coupling = "port". Returns counts."""
     from dask.distributed import as_completed
 
     rows = read_results(out, spec)
@@ -88,7 +90,8 @@ def run_campaign(
     total = len(done) + len(todo)
     counts = dict(total=total, skipped=len(done), submitted=len(todo), ok=0, failed=0)
     futures = client.map(run_one, todo, valve_fmu=valve_fmu, wheel_fmu=wheel_fmu,
-                         valve_items=spec.valve_items, h=spec.h, v_stop=spec.v_stop,
+                         valve_items=spec.valve_items, h=spec.h, v_stop=spec.v_stop, coupling=spec.coupling,
+                         brake_fmu=brake_fmu,
                          key=[f"rollout-{spec.fingerprint()}-{r.key}" for r in todo], pure=False)
     bar = tqdm(total=total, initial=len(done), unit="run", desc="campaign", dynamic_ncols=True)
     try:
@@ -131,10 +134,11 @@ def main(argv: list[str] | None = None) -> int:
     wheel_dir = os.path.join(os.path.dirname(os.path.abspath(a.out)), os.path.basename(a.out) + ".fmus")
     os.makedirs(wheel_dir, exist_ok=True)
     wheel_fmu = master.build_wheel(wheel_dir)
+    brake_fmu = brake_port.build_brake(wheel_dir) if spec.coupling == "port" else None
     client = connect(a.scheduler, a.workers)
     t0 = time.perf_counter()
     try:
-        counts = run_campaign(spec, a.out, client, os.path.abspath(a.fmu), wheel_fmu)
+        counts = run_campaign(spec, a.out, client, os.path.abspath(a.fmu), wheel_fmu, brake_fmu=brake_fmu)
     except KeyboardInterrupt:
         print(f"campaign: interrupted; {a.out} holds the runs that finished, rerun to complete it", file=sys.stderr)
         return 130

@@ -41,8 +41,9 @@ def by_speed(rows: pd.DataFrame) -> pd.DataFrame:
 
 
 def time_split(rows: pd.DataFrame) -> dict:
-    """Shares of the runs' wall time spent in the valve FMU, the wheel FMU and the master."""
-    total = rows[["time_valve", "time_wheel", "time_master"]].sum()
+    """Shares of the runs' wall time spent in the valve FMU, the wheel FMU, the brake FMU (a
+    port campaign's) and the master."""
+    total = rows[[c for c in ("time_valve", "time_wheel", "time_brake", "time_master") if c in rows]].sum()
     return {k.removeprefix("time_"): float(v / total.sum()) for k, v in total.items()}
 
 
@@ -64,7 +65,9 @@ def markdown(rows: pd.DataFrame, wall: float, counts: dict) -> str:
     rate = ran / wall if wall > 0 else 0.0
     lines += ["", f"{len(rows)} runs ({counts['skipped']} from an earlier command, {ran} now) in {wall:.1f} s of "
               f"wall time: {rate:.3f} runs/s. Time inside a run: valve FMU {100 * split['valve']:.0f} %, "
-              f"wheel FMU {100 * split['wheel']:.0f} %, master {100 * split['master']:.0f} %."]
+              f"wheel FMU {100 * split['wheel']:.0f} %, "
+              + (f"brake FMU {100 * split['brake']:.0f} %, " if "brake" in split else "")
+              + f"master {100 * split['master']:.0f} %."]
     failed = rows[rows["status"] != "ok"]
     for r in failed.head(10).itertuples():
         lines.append(f"- {r.key}: {r.status}")

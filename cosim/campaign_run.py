@@ -53,9 +53,12 @@ def metrics(r: dict, run: Run, v_stop: float) -> dict:
                 locked_fraction=float(np.mean(r["slip"][: j + 1] > LOCKED_SLIP)))
 
 
-def run_one(run: Run, valve_fmu: str, wheel_fmu: str, valve_items: dict, h: float, v_stop: float) -> dict:
+def run_one(run: Run, valve_fmu: str, wheel_fmu: str, valve_items: dict, h: float, v_stop: float,
+            coupling: str = "rig", brake_fmu: str | None = None) -> dict:
     """The results row of one run: its key and settings, the valve parameters it used, the
-    metrics (NaN when failed), the status and where the run's wall time went."""
+    metrics (NaN when failed), the status and where the run's wall time went. coupling
+    "port" runs it through the valve's brake port with the aircraft brake FMU brake_fmu (and
+    adds the brake's time, time_brake)."""
     row = dict(key=run.key, valve=run.valve, runway=run.runway, speed=run.speed, mass=run.mass,
                gains=run.gains, sample=run.sample, **run.valve_parameters)
     timing, log = {}, []
@@ -64,12 +67,15 @@ def run_one(run: Run, valve_fmu: str, wheel_fmu: str, valve_items: dict, h: floa
         r = master.run(h=h, t_end=run.t_max, v0=run.speed, surface=SURFACES[run.runway],
                        valve=valve_items[run.valve], wheel_fmu=wheel_fmu, valve_fmu=valve_fmu,
                        valve_parameters=run.valve_parameters, wheel_parameters={"m": run.mass},
-                       antiskid_gains=run.antiskid_gains, v_stop=v_stop, timing=timing, log=log)
+                       antiskid_gains=run.antiskid_gains, v_stop=v_stop, timing=timing, log=log,
+                       load=coupling, brake_fmu=brake_fmu)
         row.update(metrics(r, run, v_stop), status="ok")
     except Exception as e:  # an FMU's error status, a wheel model error, no stop: recorded
         said = "".join(f" ({note})" for note in getattr(e, "__notes__", []))
         row.update({m: float("nan") for m in METRICS}, status=f"failed: {type(e).__name__}: {e}{said}")
     wall = time.perf_counter() - t0
-    valve_s, wheel_s = timing.get("valve", 0.0), timing.get("wheel", 0.0)
-    row.update(time_valve=valve_s, time_wheel=wheel_s, time_master=wall - valve_s - wheel_s)
+    valve_s, wheel_s, brake_s = timing.get("valve", 0.0), timing.get("wheel", 0.0), timing.get("brake", 0.0)
+    row.update(time_valve=valve_s, time_wheel=wheel_s, time_master=wall - valve_s - wheel_s - brake_s)
+    if coupling != "rig":
+        row.update(time_brake=brake_s)
     return row

@@ -42,7 +42,11 @@ DEFAULT_TOLERANCES = (
 )
 DISTRIBUTIONS = ("normal", "uniform")
 KEYS = {"valves", "runways", "speeds", "samples", "seed", "masses", "antiskid", "tolerance", "parameters",
-        "h", "t_max", "v_stop"}
+        "h", "t_max", "v_stop", "coupling"}
+# rig: the valve's own actuator with the light wheel (cosim/master.py); port: the valve's
+# hydraulic brake port, the aircraft brake FMU and the transport wheel (cosim/brake_port.py)
+COUPLINGS = ("rig", "port")
+TRANSPORT_MASS = 16000.0  # kg, brake_port.TRANSPORT_WHEEL["m"], the default mass of a port campaign
 
 
 class SpecError(ValueError):
@@ -102,6 +106,7 @@ class Spec:
     v_stop: float
     valve_items: dict  # valve name -> value of the FMU's enumeration
     nominal: dict  # parameter name -> start value in the FMU's model description
+    coupling: str = "rig"
 
     def fingerprint(self) -> str:
         """A hash of everything that decides a run's numbers besides its key: results written
@@ -109,6 +114,8 @@ class Spec:
         what = dict(seed=self.seed, tolerances=[dataclasses.astuple(t) for t in self.tolerances],
                     parameters=self.parameters, antiskid=self.antiskid, h=self.h, t_max=self.t_max,
                     v_stop=self.v_stop)
+        if self.coupling != "rig":  # rig campaigns keep the fingerprint they had before the key existed
+            what["coupling"] = self.coupling
         return hashlib.sha256(json.dumps(what, sort_keys=True).encode()).hexdigest()[:16]
 
     def draws(self, valve: str, sample: int) -> dict:
@@ -176,7 +183,11 @@ def load_spec(path: str, valve_fmu: str) -> Spec:
     valves = _names(raw, "valves", items)
     runways = _names(raw, "runways", SURFACES)
     speeds = _positive_list(raw, "speeds", "m/s")
-    masses = _positive_list(raw, "masses", "kg") if "masses" in raw else [wheel_default("m")]
+    coupling = raw.get("coupling", "rig")
+    if coupling not in COUPLINGS:
+        raise SpecError(f"unknown coupling {coupling!r}; known: {list(COUPLINGS)}")
+    default_mass = TRANSPORT_MASS if coupling == "port" else wheel_default("m")
+    masses = _positive_list(raw, "masses", "kg") if "masses" in raw else [default_mass]
     samples, seed = _integer(raw, "samples", 1), _integer(raw, "seed", 0)
     h, v_stop = _positive(raw, "h", 1e-3), _positive(raw, "v_stop", 0.1)
     t_max = _positive(raw, "t_max", None)
@@ -187,7 +198,7 @@ def load_spec(path: str, valve_fmu: str) -> Spec:
     nominal = {t.parameter: float(variables[t.parameter].start) for t in tolerances}
     nominal.update({n: v for n, v in parameters.items() if n in nominal})
     return Spec(valves, runways, speeds, samples, seed, masses, antiskid, tolerances, parameters, h, t_max,
-                v_stop, items, nominal)
+                v_stop, items, nominal, coupling)
 
 
 def _names(raw: dict[str, Any], key: str, known: Collection[str]) -> list[str]:
@@ -248,7 +259,7 @@ def _antiskid(sets: object) -> list[dict[str, float]]:
 
 def _check_parameter(name: str | None, variables: dict[str, ScalarVariable], where: str) -> ScalarVariable:
     v = variables.get(name)
-    if v is None or v.causality != "parameter" or name == "valve":
+    if v is None or v.causality != "parameter" or name in ("valve", "load"):
         raise SpecError(f"unknown valve parameter {name!r} in {where} (not a parameter of the valve FMU)")
     return v
 

@@ -7,7 +7,11 @@ piston (and its rate), which the valve takes as F_load (with its derivative, ord
 its step to t + h. The controller reads wheel speed and aircraft speed at t and sets the
 valve current for the step.
 
-    python cosim/master.py [--surface 2] [--valve 1] [--v0 70] [--t-end 10] [--h 1e-3]
+With --load port the valve's brake line ends at its hydraulic port, coupled to the aircraft
+brake FMU (cosim/AircraftBrake.py) that drives a transport aircraft's wheel
+(cosim/brake_port.py).
+
+    python cosim/master.py [--surface 2] [--valve 1] [--v0 70] [--t-end 10] [--h 1e-3] [--load port]
 """
 import argparse
 import os
@@ -149,18 +153,34 @@ def run(h: float = 1e-3, t_end: float = 5.0, v0: float = 70.0, surface: int = 1,
         fixed_current: float | None = None, valve_fmu: str | None = None,
         valve_parameters: dict[str, float] | None = None, wheel_parameters: dict[str, float] | None = None,
         antiskid_gains: dict[str, float] | None = None, v_stop: float = 0.0, timing: dict[str, float] | None = None,
-        log: list[str] | None = None) -> dict[str, np.ndarray]:
+        log: list[str] | None = None, load: str = "rig", brake_fmu: str | None = None,
+        brake_parameters: dict[str, float] | None = None) -> dict[str, np.ndarray]:
     """Run the rollout; returns a dict of arrays (time, the wheel's and valve's outputs,
     the current). fixed_current replaces pilot and anti-skid by a constant current;
     p_supply None keeps the valve's start supply. valve_parameters and wheel_parameters set
     parameters of the two FMUs by name, antiskid_gains those of AntiSkidLaw; the run ends at
     t_end or once the aircraft speed is at or below v_stop. timing, a dict, gets the seconds
     spent in the valve's and the wheel's doStep added to "valve" and "wheel". log, a list,
-    collects the FMUs' log messages."""
+    collects the FMUs' log messages. load "rig" is the valve's own actuator with the wheel's
+    stack force as F_load; "port" couples the valve's brake port to the aircraft brake FMU
+    (brake_fmu, built if None; brake_parameters by name) driving a transport wheel
+    (cosim/brake_port.py)."""
+    if load not in ("rig", "port"):
+        raise ValueError(f"load = {load!r}: \"rig\" or \"port\"")
     build_dir = None
     if wheel_fmu is None:
         build_dir = tempfile.mkdtemp()
         wheel_fmu = build_wheel(build_dir)
+    if load == "port":
+        import brake_port
+
+        try:
+            return brake_port.run(h, t_end, v0, surface, valve, antiskid, wheel_fmu, brake_fmu, p_supply,
+                                  record_every, fixed_current, valve_fmu, valve_parameters, wheel_parameters,
+                                  brake_parameters, antiskid_gains, v_stop, timing if timing is not None else {}, log)
+        finally:
+            if build_dir:
+                shutil.rmtree(build_dir, ignore_errors=True)
     valve_slave = Slave(valve_fmu or VALVE_FMU, "valve", log)
     wheel = Slave(wheel_fmu, "wheel", log)
     try:
@@ -231,9 +251,10 @@ def main() -> None:
     ap.add_argument("--t-end", type=float, default=10.0)
     ap.add_argument("--h", type=float, default=1e-3)
     ap.add_argument("--no-antiskid", action="store_true")
+    ap.add_argument("--load", choices=("rig", "port"), default="rig")
     args = ap.parse_args()
     r = run(h=args.h, t_end=args.t_end, v0=args.v0, surface=args.surface, valve=args.valve,
-            antiskid=not args.no_antiskid)
+            antiskid=not args.no_antiskid, load=args.load)
     t = r["time"]
     for tt in np.linspace(0, t[-1], 11):
         j = np.searchsorted(t, tt)
