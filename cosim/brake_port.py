@@ -65,11 +65,11 @@ def _number(value: str) -> bool:
     return True
 
 
-def wheel_parameters_for(brake: master.Slave, brake_parameters: dict[str, float] | None) -> dict[str, float]:
+def wheel_parameters_for(brake_start: dict[str, str], brake_parameters: dict[str, float] | None) -> dict[str, float]:
     """The transport wheel, its stack law the brake's (clearance, k_stack, d_stack, the total
     piston area) so that its F_clamp is the brake's, and no return springs of its own (the
     brake holds them): the wheel's F_reaction is then its clamp force, and unused."""
-    b = {name: float(brake.start[name]) for name in ("n_pistons", "A_piston", "clearance", "k_stack", "d_stack")}
+    b = {name: float(brake_start[name]) for name in ("n_pistons", "A_piston", "clearance", "k_stack", "d_stack")}
     b.update({k: float(v) for k, v in (brake_parameters or {}).items() if k in b})
     return {**TRANSPORT_WHEEL, "A_piston": b["n_pistons"] * b["A_piston"], "clearance": b["clearance"],
             "k_stack": b["k_stack"], "d_stack": b["d_stack"], "F_return0": 0.0, "k_return": 0.0}
@@ -86,6 +86,17 @@ def initialise_port_valve(valve: master.Slave, valve_type: int, p_supply: float 
     valve.set_values(parameters or {})
     valve.fmu.exitInitializationMode()
     return valve.get(["brake_port.Zc", "brake_port.T", "brake_port.c"])
+
+
+def port_at_rest(valve_fmu: str, valve_type: int = 1, parameters: dict[str, float] | None = None) -> dict[str, float]:
+    """brake_port.Zc, brake_port.T and brake_port.c of the valve in port mode after its
+    initialization (one instance, freed again): what a master that cannot read them between
+    the valve's initialization and the brake's (fmpy's simulate_ssp) gives the brake."""
+    valve = master.Slave(valve_fmu, "valve")
+    try:
+        return initialise_port_valve(valve, valve_type, None, parameters)
+    finally:
+        valve.free()
 
 
 def initialise_brake(brake: master.Slave, port: dict[str, float], parameters: dict[str, float] | None) -> None:
@@ -245,7 +256,7 @@ def run(h: float, t_end: float, v0: float, surface: int, valve: int, antiskid: b
     try:
         port = initialise_port_valve(valve_slave, valve, p_supply, valve_parameters)
         initialise_brake(brake, port, brake_parameters)
-        master.initialise_wheel(wheel, v0, surface, {**wheel_parameters_for(brake, brake_parameters),
+        master.initialise_wheel(wheel, v0, surface, {**wheel_parameters_for(brake.start, brake_parameters),
                                                      **(wheel_parameters or {})})
         controller = AntiSkidLaw(**(antiskid_gains or {}))
         return PortRollout(valve_slave, brake, wheel, timing).run(controller, h, t_end, antiskid, fixed_current,
