@@ -62,16 +62,24 @@ def build_antiskid(out_dir: str) -> str:
 AntiSkid = AntiSkidLaw
 
 
+STATUS = {0: "OK", 1: "Warning", 2: "Discard", 3: "Error", 4: "Fatal", 5: "Pending"}
 VALVE_OUTPUTS = ["p_brake", "y_piston", "v_piston", "Q_brake"]
 WHEEL_OUTPUTS = ["v", "omega", "x", "slip", "wheel_speed", "a_wheel", "F_reaction", "F_reaction_dot",
                  "F_clamp", "T_brake", "F_tyre", "E_brake", "E_tyre", "E_drag", "E_kin"]
 
 
-def _collecting_callbacks(log: list[str]) -> fmi2CallbackFunctions:
-    """fmpy's default callbacks with a logger that appends to `log` (fmpy's logger proxy
-    formats the message)."""
+def _collecting_callbacks(log: list[str] | None) -> fmi2CallbackFunctions:
+    """fmpy's default callbacks with a logger that appends to `log`, or (None) prints like
+    fmpy's own (fmpy's logger proxy formats the message). The proxy is one per process and
+    forwards to the callbacks it was added to last, so every instance gets fresh ones: an
+    instance on fmpy's default callbacks after one with a log would log into the freed
+    logger of that one."""
     def logger(env: object, instance: bytes, status: int, category: bytes, message: bytes) -> None:
-        log.append(f"{instance.decode(errors='replace')}: {message.decode(errors='replace')}")
+        line = f"{instance.decode(errors='replace')}: {message.decode(errors='replace')}"
+        if log is None:
+            print(f"[{STATUS.get(status, status)}] {line}")
+        else:
+            log.append(line)
 
     callbacks = fmi2CallbackFunctions()
     callbacks.logger = fmi2CallbackLoggerTYPE(logger)
@@ -94,7 +102,7 @@ class Slave:
         self.ref = {v.name: v.valueReference for v in md.modelVariables}
         self.type = {v.name: v.type for v in md.modelVariables}
         self.start = {v.name: v.start for v in md.modelVariables}
-        self.fmu.instantiate(callbacks=None if log is None else _collecting_callbacks(log))
+        self.fmu.instantiate(callbacks=_collecting_callbacks(log))
 
     def get(self, names: list[str]) -> dict[str, float]:
         return dict(zip(names, self.fmu.getReal([self.ref[n] for n in names]), strict=True))
