@@ -407,3 +407,41 @@ def test_load_changed_after_initialization_is_refused(at_rest):
     p = good.get(["brake_port.c"])["brake_port.c"]
     after = steps_alike([bad, good], 0.0, 5, p)
     assert after[0] == after[1]
+
+
+# --- campaigns -------------------------------------------------------------------------------
+
+SPEC = """
+valves = ["TSBPSV"]
+runways = ["dry"]
+speeds = [15.0]
+samples = 1
+seed = 11
+"""
+
+
+def test_campaign_coupling_key(tmp_path, fmus):
+    """coupling = "port" runs the campaign's rollouts through the port (a transport wheel of
+    16 t by default); "rig", or no key, is the campaign as before, with its fingerprint; any
+    other value is refused with its reason."""
+    from campaign_run import run_one
+    from campaign_spec import SpecError, load_spec
+
+    def spec(text: str):
+        path = tmp_path / "spec.toml"
+        path.write_text(text)
+        return load_spec(str(path), master.VALVE_FMU)
+
+    rig, port = spec(SPEC), spec(SPEC + 'coupling = "port"\n')
+    assert spec(SPEC + 'coupling = "rig"\n').fingerprint() == rig.fingerprint() != port.fingerprint()
+    assert rig.masses == [1500.0] and port.masses == [16000.0]
+    with pytest.raises(SpecError, match="unknown coupling 'pipe'"):
+        spec(SPEC + 'coupling = "pipe"\n')
+    with pytest.raises(SpecError, match="unknown valve parameter 'load'"):
+        spec(SPEC + '[parameters]\nload = 2\n')
+    run = port.runs()[0]
+    row = run_one(run, master.VALVE_FMU, fmus["wheel"], port.valve_items, port.h, port.v_stop, coupling="port",
+                  brake_fmu=fmus["brake"])
+    assert row["status"] == "ok", row["status"]
+    assert 5.0 < row["stop_distance"] < 30.0 and 8e6 < row["p_brake_max"] < 1.1e7
+    assert row["time_brake"] > 0.0
