@@ -1,8 +1,11 @@
 """Full rollouts from 70 m/s: TSBPSV against the prototype, dry and wet, and the
-communication-step study (0.1-5 ms). Writes cosim/results/rollout.md and figures.
+communication-step study (0.1-5 ms). Writes cosim/results/rollout.md and figures; with
+--load port through the valve's hydraulic brake port with the aircraft brake FMU and the
+transport wheel (cosim/brake_port.py), rollout_port.md and rollout_port_*.png.
 
-    python cosim/rollout.py
+    python cosim/rollout.py [--load port]
 """
+import argparse
 import os
 import sys
 import tempfile
@@ -40,9 +43,20 @@ def row(s: dict[str, float], wall: float) -> str:
 
 
 def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--load", choices=("rig", "port"), default="rig")
+    load = ap.parse_args().load
+    suffix = "" if load == "rig" else "_" + load
     os.makedirs(OUT, exist_ok=True)
-    wheel = master.build_wheel(tempfile.mkdtemp())
-    lines = ["# Rollouts from 70 m/s (cosim/rollout.py)", "",
+    build = tempfile.mkdtemp()
+    wheel = master.build_wheel(build)
+    coupling = dict(load=load, brake_fmu=None)
+    if load == "port":
+        import brake_port
+
+        coupling["brake_fmu"] = brake_port.build_brake(build)
+    title = "" if load == "rig" else ", through the brake port with the aircraft brake"
+    lines = [f"# Rollouts from 70 m/s{title} (cosim/rollout.py)", "",
              "| valve | runway | h [ms] | stop time [s] | stop distance [m] | max slip after 0.2 s "
              "| rms(slip - 0.12) after 1 s | brake energy [MJ] | energy balance error | wall [s] |",
              "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
@@ -50,7 +64,7 @@ def main() -> None:
     for surface in (1, 2):
         for valve in (1, 2):
             t0 = time.time()
-            r = master.run(h=1e-3, t_end=15.0, v0=70.0, surface=surface, valve=valve, wheel_fmu=wheel)
+            r = master.run(h=1e-3, t_end=15.0, v0=70.0, surface=surface, valve=valve, wheel_fmu=wheel, **coupling)
             wall = time.time() - t0
             runs[surface, valve] = r
             s = summary(r)
@@ -59,12 +73,13 @@ def main() -> None:
     for h in (5e-3, 2e-3, 5e-4, 2e-4, 1e-4):
         t0 = time.time()
         every = max(1, int(round(1e-3 / h)))
-        r = master.run(h=h, t_end=15.0, v0=70.0, surface=2, valve=1, wheel_fmu=wheel, record_every=every)
+        r = master.run(h=h, t_end=15.0, v0=70.0, surface=2, valve=1, wheel_fmu=wheel, record_every=every,
+                       **coupling)
         wall = time.time() - t0
         s = summary(r)
         lines.append(f"| TSBPSV | wet | {h*1e3:g} | {row(s, wall)}")
         print(lines[-1], flush=True)
-    with open(os.path.join(OUT, "rollout.md"), "w") as f:
+    with open(os.path.join(OUT, f"rollout{suffix}.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     for surface in (1, 2):
         fig, ax = plt.subplots(4, 1, figsize=(8, 10), sharex=True)
@@ -85,9 +100,9 @@ def main() -> None:
         for a in ax:
             a.grid(True)
             a.legend(fontsize=8)
-        fig.suptitle(f"Rollout from 70 m/s, {SURF[surface]} runway, anti-skid, h = 1 ms")
+        fig.suptitle(f"Rollout from 70 m/s, {SURF[surface]} runway, anti-skid, h = 1 ms{title}")
         fig.tight_layout()
-        fig.savefig(os.path.join(OUT, f"rollout_{SURF[surface]}.png"), dpi=100)
+        fig.savefig(os.path.join(OUT, f"rollout{suffix}_{SURF[surface]}.png"), dpi=100)
 
 
 if __name__ == "__main__":
