@@ -217,7 +217,7 @@ class AircraftBrake(Fmi2Slave):
         # pistons: one of the two sets of seven of an A320-class main-gear brake (COSIMULATION.md)
         self.n_pistons, self.A_piston, self.m_piston = 7, 2.83e-3, 0.3
         self.b_piston, self.F_seal, self.v_seal = 1.0e3, 200.0, 1e-3
-        self.F_return0, self.k_return, self.clearance = 600.0, 2.0e5, 0.5e-3
+        self.F_return0, self.k_return, self.clearance = 2000.0, 2.0e5, 0.5e-3
         self.k_stack, self.d_stack, self.y_max = 3.0e8, 2.0e4, 0.025
         self.V0, self.C_leak = 2.5e-5, 1e-14
         # the valve's oil (oil.* of the valve FMU)

@@ -21,7 +21,7 @@ sys.path.insert(0, HERE)
 import fmpy  # noqa: E402
 
 import demo  # noqa: E402
-from report import experiments, figures, markdown  # noqa: E402
+from report import experiments, figures, markdown, port  # noqa: E402
 from report import metrics as measure  # noqa: E402
 from report.figures import FIGURES, PAPER_OVERSHOOT  # noqa: E402
 from report.numbers import hz  # noqa: E402
@@ -141,11 +141,12 @@ def main() -> None:
         ref_md = markdown.reference_section(paper["accuracy"], probes)
     finally:
         rig.close()
+    port_md = port.port_study(fmu, log)
     steps, ramp = paper["steps"], paper["ramp"]
     summary = markdown.summary_rows(steps, ramp, static, freq, rig.p_supply)
     sections = [paper_md, static_md, freq_md, a2_md, sens_md, ref_md]
     with open(REPORT, "w") as f:
-        f.write(markdown.report(rig.md.guid, fmpy.__version__, summary, sections))
+        f.write(markdown.report(rig.md.guid, fmpy.__version__, summary, sections) + "\n" + port_md)
     print_summary(steps, ramp, static, freq, rig.p_supply)
     figure_count, csv_count = len(os.listdir(FIGURES)), len(os.listdir(REFERENCE))
     log(f"wrote {os.path.relpath(REPORT, REPO)}, {figure_count} figures, {csv_count} reference CSVs")
