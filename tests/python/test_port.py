@@ -229,10 +229,10 @@ def test_ssp_through_the_port_agrees_with_the_master(fmus):
     """Valve, aircraft brake and wheel as an SSP package (BrakeRolloutPort.ssp) through
     fmpy.ssp.simulate_ssp (Jacobi, every connector 0 before the first step: the brake's first
     step sees c = 0), open loop at 20 mA, dry, from 30 m/s for 2 s at 1 ms, against the
-    master: measured speed within 3e-4 m/s, distance within 0.031 m (one step's shift at the
-    start), the brake pressure at 2 s the same to 1e-9; stable, and the brake's volume balance
-    to rounding. The exchanged samples' integral of q misses 0.87 % of the volume that crossed
-    the port (tested within 2 %): the open-loop application is one fast fill, during which
+    master: measured speed within 1e-4 m/s, distance within 0.030 m (one step's shift at the
+    start), the brake pressure at 2 s the same to 3e-14; stable, and the brake's volume balance
+    to rounding. The exchanged samples' integral of q misses 0.33 % of the volume that crossed
+    the port (tested within 1 %): the open-loop application is one fast fill, during which
     the wave the brake holds over each step changes most, and the first step draws oil out
     of the brake against c = 0."""
     import ssp
@@ -241,7 +241,7 @@ def test_ssp_through_the_port_agrees_with_the_master(fmus):
     r = ssp.run_ssp(path, current=0.02, v0=30.0, surface=DRY, t_end=2.0, h=1e-3, port=True)
     m = master.run(h=1e-3, t_end=2.0, v0=30.0, surface=DRY, wheel_fmu=fmus["wheel"], load="port",
                    brake_fmu=fmus["brake"], fixed_current=0.02)
-    assert abs(r["wheel.v"][-1] - m["v"][-1]) < 3e-3
+    assert abs(r["wheel.v"][-1] - m["v"][-1]) < 1e-3
     assert abs(r["wheel.x"][-1] - m["x"][-1]) < 0.1
     assert abs(r["brake.p"][-1] / m["brake.p"][-1] - 1) < 1e-6
     assert r["wheel.F_clamp"][-1] == pytest.approx(r["brake.F_clamp"][-1], rel=1e-12)
@@ -250,7 +250,7 @@ def test_ssp_through_the_port_agrees_with_the_master(fmus):
     as_master = {k: np.concatenate([[0.0], v]) for k, v in as_master.items()}
     as_master["brake.p"][0] = as_master["brake.p"][1]
     as_master["time"] = np.concatenate([[0.0], r["time"] + 1e-3])
-    assert_stable_and_balanced(as_master, 15e6, sampled=0.02)
+    assert_stable_and_balanced(as_master, 15e6, sampled=0.01)
 
 
 # --- FMI 3.0 ---------------------------------------------------------------------------------
