@@ -446,3 +446,18 @@ def test_campaign_coupling_key(tmp_path, fmus):
     assert row["status"] == "ok", row["status"]
     assert 5.0 < row["stop_distance"] < 30.0 and 8e6 < row["p_brake_max"] < 1.1e7
     assert row["time_brake"] > 0.0
+
+
+def test_the_readme_brake_runs():
+    """The example brake of the README's "Coupling your brake through the hydraulic port"
+    runs as printed and settles at the valve's 40 mA pressure (measured 10.03 MPa)."""
+    import re
+    import subprocess
+
+    with open(os.path.join(REPO, "README.md")) as f:
+        text = f.read().split("## Coupling your brake through the hydraulic port", 1)[1]
+    code = text.split("```python\n", 1)[1].split("```", 1)[0]
+    out = subprocess.run([sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    p = float(re.search(r"brake pressure ([0-9.]+) MPa", out.stdout).group(1))
+    assert 9.9 < p < 10.1, out.stdout
