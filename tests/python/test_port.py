@@ -191,7 +191,7 @@ def rollouts(fmus, port):
 
 def test_rollouts_through_the_port_are_stable(rollouts):
     """Measured: pressures 0.60 to 10.03 MPa; the largest |p q| over a half second in the
-    second half 140 J (1 ms) and 143 J (2T) against 231 and 240 J in the first; volume balance
+    second half 100 J (1 ms) and 143 J (2T) against 231 and 240 J in the first; volume balance
     to 5e-18 m3 of 2.3e-5; the samples' integral of q 0.05 % (1 ms) and 0.07 % (2T) of the
     2.0e-4 and 3.3e-4 m3 that crossed the port (0.5 % and 1.0 % of the net volume, which is 9
     to 14 times smaller: the brake sees the wave held over the step, the samples miss what q

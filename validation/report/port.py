@@ -104,11 +104,12 @@ def section(rows: list[dict[str, Any]], runs: list[dict[str, Any]], at_rest: dic
             ramps.append(f"| {ms} | {r['top']:.1e} | {r['end']:.1e} | {r['largest'] * 100:.3f} % |")
     worst_os = max(abs(r["os_port"] - r["os_rig"]) for r in rows if "os_rig" in r) * 100
     worst_rise = max(abs(r["rise_port"] / r["rise_rig"] - 1) for r in rows if "rise_rig" in r) * 100
+    delay, zc = at_rest["brake_port.T"] * 1e3, at_rest["brake_port.Zc"] / 1e10
     return f"""## Coupling through the brake port
 
 The valve with `load` = 2 (port): the brake line a transmission line (delay `brake_port.T` =
-{at_rest['brake_port.T'] * 1e3:.3f} ms, impedance `brake_port.Zc` = {at_rest['brake_port.Zc']:.3g} Pa·s/m³
-for the rig's 1.5 m, 6 mm line) ending at the hydraulic port, and a brake FMU on the far side
+{delay:.3f} ms, impedance `brake_port.Zc` = {zc:.3f}e10 Pa·s/m³ for the rig's 1.5 m, 6 mm
+line) ending at the hydraulic port, and a brake FMU on the far side
 (`cosim/AircraftBrake.py`, pythonfmu) answering p = c − Zc·q; the master holds every input
 over the step (`cosim/brake_port.py`; validation/COSIMULATION.md, "Coupling a brake through
 the hydraulic port").
