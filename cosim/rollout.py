@@ -55,8 +55,8 @@ def main() -> None:
         import brake_port
 
         coupling["brake_fmu"] = brake_port.build_brake(build)
-    title = "" if load == "rig" else ", through the brake port with the aircraft brake"
-    lines = [f"# Rollouts from 70 m/s{title} (cosim/rollout.py)", "",
+    title, option = ("", "") if load == "rig" else (", through the brake port", " --load port")
+    lines = [f"# Rollouts from 70 m/s{title} (cosim/rollout.py{option})", "",
              "| valve | runway | h [ms] | stop time [s] | stop distance [m] | max slip after 0.2 s "
              "| rms(slip - 0.12) after 1 s | brake energy [MJ] | energy balance error | wall [s] |",
              "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
