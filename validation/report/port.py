@@ -127,8 +127,8 @@ communication point; the paper's steps at {T_STEP} s (run to {STEP_RUN:g} s) and
 The steady pressures are the same static balance. The overshoot differs by at most
 {worst_os:.2f} point and the rise time by at most {worst_rise:.1f} % (issue 20 asks for 1 point and
 10 %): the brake holds the wave over the communication step, a delay of up to h on top of
-the line's, so the difference grows with h; at 0.25 ms what is left is the transmission line
-against the rig's lumped segments.
+the line's, so the overshoot's difference grows with h; what is left at 0.25 ms, and most
+of the rise time's difference, is the transmission line against the rig's lumped segments.
 
 **Stability with the aircraft brake.** Wet anti-skid rollouts from 70 m/s with the aircraft
 brake of `cosim/AircraftBrake.py` and the transport wheel, {ROLLOUT:g} s, inputs held:
@@ -145,7 +145,7 @@ interpolation delivers, against the brake's ∫q, over the gross volume that cro
 
 def rollout_table(runs: list[dict[str, Any]]) -> str:
     lines = ["| h [ms] | p_brake [MPa] | stop distance [m] (speed left [m/s]) | largest window energy, "
-             "first → second half [J] | volume balance | sampled ∫q | warnings |",
+             "first → second half [J] | volume balance (relative) | sampled ∫q | warnings |",
              "|---:|---|---:|---:|---:|---:|---:|"]
     for r in runs:
         ms = f"{r['h'] * 1e3:.3g}"
