@@ -164,8 +164,8 @@
     <Variable name="brake_port.p" type="Real" causality="input" variability="continuous" unit="Pa" displayUnit="MPa" start="0" min="-1e5" max="1e8" nominal="1e7" description="gauge pressure at the brake's inlet, from the importer's brake model (load = port; ignored for rig)"/>
     <Variable name="brake_port.q" type="Real" causality="input" variability="continuous" unit="m3/s" displayUnit="L/min" start="0" min="-1e-2" max="1e-2" nominal="1e-5" description="flow from the brake line into the brake, from the importer's brake model (load = port; ignored for rig)"/>
     <Variable name="brake_port.c" type="Real" causality="output" variability="continuous" unit="Pa" displayUnit="MPa" nominal="1e7" dependsOn="" description="wave the brake line delivers at the brake end: the brake's inlet pressure is p = c - Zc*q (load = port; 0 for rig)"/>
-    <Variable name="brake_port.Zc" type="Real" causality="calculatedParameter" variability="fixed" unit="Pa.s/m3" source="validation/MODEL.md, Brake port: Zc = rho*a/A, a = sqrt(K(p_wave)/rho)" description="characteristic impedance of the brake line as a transmission line"/>
-    <Variable name="brake_port.T" type="Real" causality="calculatedParameter" variability="fixed" unit="s" displayUnit="ms" source="validation/MODEL.md, Brake port: T = L/a" description="wave delay of the brake line, brake_line.L over the wave speed; the exchange is exact for communication steps up to T"/>
+    <Variable name="brake_port.Zc" type="Real" causality="calculatedParameter" variability="fixed" unit="Pa.s/m3" nominal="1e10" source="validation/MODEL.md, Brake port: Zc = rho*a/A, a = sqrt(K(p_wave)/rho)" description="characteristic impedance of the brake line as a transmission line"/>
+    <Variable name="brake_port.T" type="Real" causality="calculatedParameter" variability="fixed" unit="s" displayUnit="ms" nominal="1e-3" source="validation/MODEL.md, Brake port: T = L/a" description="wave delay of the brake line, brake_line.L over the wave speed; the exchange is exact for communication steps up to T"/>
   </Variables>
 
   <!-- Connectors, written as terminalsAndIcons/terminalsAndIcons.xml (FMI 3.0 format) in

@@ -246,7 +246,7 @@ fn the_history_is_part_of_the_fmu_state_bit_for_bit() {
     let inst = instance(2);
     let mut brake = ActuatorBrake::new(inst.get("brake_port.Zc"), inst.get("brake_port.c"));
     let h = 2.5e-4;
-    let mut run = |inst: &Inst, brake: &mut ActuatorBrake, from: usize, n: usize| {
+    let run = |inst: &Inst, brake: &mut ActuatorBrake, from: usize, n: usize| {
         let mut bits = Vec::new();
         for k in from..from + n {
             inst.set("current", 0.03);
@@ -266,4 +266,40 @@ fn the_history_is_part_of_the_fmu_state_bit_for_bit() {
     let mut again = ActuatorBrake { zc: brake.zc, p, y, v, q };
     let second = run(&inst, &mut again, 120, 80);
     assert_eq!(first, second, "the restored instance delivers other waves");
+}
+
+#[test]
+fn the_waves_time_derivative_is_the_slope_of_what_arrives() {
+    let inst = instance(2);
+    let mut brake = ActuatorBrake::new(inst.get("brake_port.Zc"), inst.get("brake_port.c"));
+    let h = 2.5e-4;
+    let c_vr = var("brake_port.c").vr;
+    let (mut previous, mut checked) = (None, 0);
+    for k in 0..400 {
+        let t = k as f64 * h;
+        // A slow ramp of the current: the wave changes smoothly.
+        inst.set("current", 0.04 * (t / 0.1).min(1.0));
+        inst.set("brake_port.p", brake.p);
+        inst.set("brake_port.q", brake.q);
+        let c = inst.get("brake_port.c");
+        let mut dc = f64::NAN;
+        assert_eq!(call!(fmi2GetRealOutputDerivatives(inst.c, &c_vr, 1, &1, &mut dc)), OK, "{:?}", inst.last());
+        if let Some((c0, dc0)) = previous {
+            // Between two points the wave follows the history's slopes: the difference
+            // quotient lies between the derivatives at both ends (to rounding).
+            let quotient: f64 = (c - c0) / h;
+            let (lo, hi) = (f64::min(dc0, dc), f64::max(dc0, dc));
+            if hi.abs() > 1e6 {
+                assert!(
+                    quotient >= lo - 1e-6 * hi.abs() && quotient <= hi + 1e-6 * hi.abs(),
+                    "t = {t}: {quotient} not in [{lo}, {hi}]"
+                );
+                checked += 1;
+            }
+        }
+        previous = Some((c, dc));
+        brake.step(c, h);
+        assert_eq!(inst.step(t, h), OK);
+    }
+    assert!(checked > 100, "only {checked} points with a changing wave");
 }

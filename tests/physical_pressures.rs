@@ -81,8 +81,9 @@ fn inputs_at(case: &Case, t: f64) -> (Inputs, Inputs) {
         current: a.1 + s(a.1, b.1) * (t - a.0),
         p_supply: a.2 + s(a.2, b.2) * (t - a.0),
         F_load: a.3 + s(a.3, b.3) * (t - a.0),
+        ..Inputs::default()
     };
-    (u, Inputs { current: s(a.1, b.1), p_supply: s(a.2, b.2), F_load: s(a.3, b.3), ..Inputs::default() })
+    (u, Inputs { current: s(a.1, b.1), p_supply: s(a.2, b.2), F_load: s(a.3, b.3), ..Inputs::ZERO })
 }
 
 /// Indices of every pressure state in the line groups and the control chamber, with names.

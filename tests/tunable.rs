@@ -9,7 +9,7 @@ mod common;
 #[macro_use]
 mod harness;
 
-use brake_pressure_servo_valve::interface::{Inputs, Parameters};
+use brake_pressure_servo_valve::interface::{Inputs, Outputs, Parameters};
 use brake_pressure_servo_valve::model::Valve;
 use brake_pressure_servo_valve::simulation::Simulation;
 use harness::*;
@@ -161,7 +161,7 @@ fn solver_max_steps_can_be_raised_after_a_failed_step() {
 /// them by far more.
 #[test]
 fn a_change_continues_like_a_fresh_simulation_from_the_state_there() {
-    let steps = |sim: &mut Simulation<Valve>, t0: f64, n: usize| -> Vec<[f64; 13]> {
+    let steps = |sim: &mut Simulation<Valve>, t0: f64, n: usize| -> Vec<[f64; Outputs::LEN]> {
         (1..=n)
             .map(|k| {
                 sim.advance(t0 + k as f64 * 1e-3).unwrap();

@@ -432,7 +432,8 @@ impl<M: FmuModel> Instance<M> {
     ) -> Result<sys::fmi2Status, String> {
         for &vr in unknowns {
             let v = lookup::<M>(BaseType::Real, vr)?;
-            if v.causality != Causality::Output && v.derivative.is_none() {
+            // Calculated parameters are initial unknowns (FMI 2.0, 3.2.2): constants, derivative 0.
+            if !matches!(v.causality, Causality::Output | Causality::CalculatedParameter) && v.derivative.is_none() {
                 return Err(format!("unknown {} is neither an output nor a state derivative", v.name));
             }
         }

@@ -32,7 +32,7 @@ use std::time::Duration;
 use bpsv_bench::fmu::abi::{Api, Inst};
 use bpsv_bench::fmu::allocator::Counting;
 use bpsv_bench::fmu::problem::Problem;
-use bpsv_bench::fmu::{allocations, c_abi, throughput, time_split};
+use bpsv_bench::fmu::{allocations, c_abi, port, throughput, time_split};
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
@@ -56,6 +56,7 @@ fn main() {
     let step_1ms = c_abi::c_abi_section(api, budget, times_path);
     allocations::allocations_section();
     throughput::throughput_section(api, quick, budget, step_1ms);
+    port::port_section(api, quick);
     time_split::time_split(api, quick);
     eprintln!("fmu_bench: done");
 }

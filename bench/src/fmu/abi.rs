@@ -145,6 +145,11 @@ fn ok(status: c_int, what: &str) {
 impl Inst {
     /// Instantiated, `segments` per line, initialized at t = 0 (0 mA, in equilibrium).
     pub fn new(api: Api, segments: i32) -> Inst {
+        Inst::with_load(api, segments, 1)
+    }
+
+    /// As [`Inst::new`] with the parameter `load` (1 rig, 2 port).
+    pub fn with_load(api: Api, segments: i32, load: i32) -> Inst {
         let fixed: FixedLogger = log_nothing;
         // SAFETY: the FMU calls the logger with exactly the fixed arguments and one vararg,
         // which log_nothing ignores (the C calling convention lets the callee ignore it).
@@ -167,6 +172,9 @@ impl Inst {
                 let vrs = [vr::BRAKE_LINE_SEGMENTS, vr::RETURN_LINE_SEGMENTS];
                 ok((api.set_integer)(c, vrs.as_ptr(), 2, [segments, segments].as_ptr()), "fmi2SetInteger");
             }
+            if load != 1 {
+                ok((api.set_integer)(c, &vr::LOAD, 1, &load), "fmi2SetInteger");
+            }
             ok((api.setup)(c, 0, 0.0, 0.0, 0, 0.0), "fmi2SetupExperiment");
             ok((api.enter_init)(c), "fmi2EnterInitializationMode");
             ok((api.exit_init)(c), "fmi2ExitInitializationMode");
@@ -185,6 +193,18 @@ impl Inst {
 
     pub fn step(&self, t: f64, h: f64) {
         ok(unsafe { (self.api.do_step)(self.c, t, h, 1) }, "fmi2DoStep");
+    }
+
+    /// Real variables by value reference.
+    pub fn set(&self, vrs: &[u32], values: &[f64]) {
+        ok(unsafe { (self.api.set_real)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }, "fmi2SetReal");
+    }
+
+    /// A Real variable by value reference.
+    pub fn get(&self, vr: u32) -> f64 {
+        let mut x = f64::NAN;
+        ok(unsafe { (self.api.get_real)(self.c, &vr, 1, &mut x) }, "fmi2GetReal");
+        x
     }
 
     pub fn p_brake(&self) -> f64 {

@@ -519,11 +519,11 @@
     </ScalarVariable>
     <!-- index 99 -->
     <ScalarVariable name="brake_port.Zc" valueReference="98" description="characteristic impedance of the brake line as a transmission line" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="Pa.s/m3"/>
+      <Real unit="Pa.s/m3" nominal="10000000000"/>
     </ScalarVariable>
     <!-- index 100 -->
     <ScalarVariable name="brake_port.T" valueReference="99" description="wave delay of the brake line, brake_line.L over the wave speed; the exchange is exact for communication steps up to T" causality="calculatedParameter" variability="fixed" initial="calculated">
-      <Real unit="s" displayUnit="ms"/>
+      <Real unit="s" displayUnit="ms" nominal="0.001"/>
     </ScalarVariable>
     <!-- index 101 -->
     <ScalarVariable name="torque_motor.theta" valueReference="100" description="armature / jet-pipe deflection angle (Eq 2)" causality="local" variability="continuous" initial="calculated">

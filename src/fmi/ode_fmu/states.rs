@@ -61,7 +61,7 @@ enum Known {
 
 fn unknown<M: Exported>(model: &M, vr: u32) -> Result<Unknown, String> {
     match (M::variable(BaseType::Real, vr), M::derivative_index(vr)) {
-        (Some(v), _) if v.causality == Causality::Output => {
+        (Some(v), _) if matches!(v.causality, Causality::Output | Causality::CalculatedParameter) => {
             Ok(Unknown::Output(v, position(M::OUTPUTS, vr).ok_or("an output without a place")?))
         }
         (_, Some(k)) => Ok(Unknown::Rate(model.state_position(k))),

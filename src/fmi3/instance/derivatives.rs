@@ -22,7 +22,8 @@ impl<M: Fmi3Model> Instance<M> {
             |vr| M::variable(BaseType::Real, vr).ok_or_else(|| format!("unknown Float64 value reference {vr}"));
         for &vr in &unknowns {
             let v = variable(vr)?;
-            if v.causality != Causality::Output && v.derivative.is_none() {
+            // Calculated parameters are initial unknowns: constants, derivative 0.
+            if !matches!(v.causality, Causality::Output | Causality::CalculatedParameter) && v.derivative.is_none() {
                 return Err(format!("unknown {} is neither an output nor a state derivative", v.name));
             }
         }

@@ -1,0 +1,105 @@
+//! `## The brake port`: the 40 mA step with the rig's actuator on the far side of the
+//! hydraulic port (`load = port`) against the rig (`load = 1`), 3000 doSteps of 1 ms: the
+//! FMU's time per doStep (the brake's own integration timed apart and left out), the
+//! integrator's work, and the allocations per doStep.
+
+use std::time::{Duration, Instant};
+
+use brake_pressure_servo_valve::interface::vr;
+
+use super::abi::{Api, Inst};
+use super::allocator::counters;
+
+/// The rig's actuator as the brake on the port (Table 1 and 3), explicit sub-steps.
+struct ActuatorBrake {
+    zc: f64,
+    p: f64,
+    y: f64,
+    v: f64,
+    q: f64,
+}
+
+impl ActuatorBrake {
+    fn new(zc: f64, p0: f64) -> Self {
+        ActuatorBrake { zc, p: p0, y: (6.15e-4 * p0 / 1e6).max(0.0), v: 0.0, q: 0.0 }
+    }
+
+    fn step(&mut self, c: f64, h: f64) {
+        let volume = 2e-4 - std::f64::consts::FRAC_PI_4 * 0.006 * 0.006 * 1.5;
+        let dt = h / 20.0;
+        for _ in 0..20 {
+            let q = (c - self.p) / self.zc;
+            self.v += (6.15e-4 * self.p - 3050.0 * self.v - 1e6 * self.y) / 13.1 * dt;
+            self.y += self.v * dt;
+            self.p += 1.7e9 / volume * (q - 6.15e-4 * self.v - 2.38e-13 * self.p) * dt;
+        }
+        self.q = (c - self.p) / self.zc;
+    }
+}
+
+/// One run of 3000 doSteps of 1 ms: the FMU's wall time (the brake's left out), the
+/// final brake pressure and the allocations of the doStep loop (counted for the linked API).
+fn run(api: Api, load: i32) -> (Duration, f64, u64) {
+    let inst = Inst::with_load(api, 4, load);
+    let mut brake = ActuatorBrake::new(inst.get(vr::BRAKE_PORT_ZC), inst.get(vr::BRAKE_PORT_C));
+    let mut brake_time = Duration::ZERO;
+    let (a0, _) = counters();
+    let t0 = Instant::now();
+    inst.set_current(0.04, None);
+    for k in 0..3000 {
+        if load == 2 {
+            inst.set(&[vr::BRAKE_PORT_P, vr::BRAKE_PORT_Q], &[brake.p, brake.q]);
+            let c = inst.get(vr::BRAKE_PORT_C);
+            let b = Instant::now();
+            brake.step(c, 1e-3);
+            brake_time += b.elapsed();
+        }
+        inst.step(k as f64 * 1e-3, 1e-3);
+    }
+    let wall = t0.elapsed() - brake_time;
+    let (a1, _) = counters();
+    let p = if load == 2 { brake.p } else { inst.p_brake() };
+    (wall, p, a1 - a0)
+}
+
+/// Prints the section: median and best of `reps` alternating runs of each load.
+pub fn port_section(api: Api, quick: bool) {
+    let reps = if quick { 5 } else { 31 };
+    let mut times = [Vec::new(), Vec::new()];
+    let mut p_end = [0.0; 2];
+    for _ in 0..reps {
+        for (k, load) in [1, 2].into_iter().enumerate() {
+            let (t, p, _) = run(api, load);
+            times[k].push(t);
+            p_end[k] = p;
+        }
+    }
+    let linked = Api::linked();
+    let allocations = [run(linked, 1).2, run(linked, 2).2];
+    println!("## The brake port\n");
+    println!(
+        "The 40 mA step, 3000 doSteps of 1 ms, with the rig's actuator on the far side of the port (`load = port`, \
+         the brake integrated by the benchmark and its time left out; per doStep the FMU also takes fmi2SetReal of \
+         brake_port.p and brake_port.q and fmi2GetReal of brake_port.c) against the rig (`load = rig`); {reps} \
+         alternating runs each:\n"
+    );
+    println!(
+        "| load | median [ms] | best [ms] | per doStep [µs] | final p_brake [MPa] | allocations in the 3000 doSteps |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|");
+    let mut medians = [0.0; 2];
+    for (k, name) in ["rig", "port"].into_iter().enumerate() {
+        times[k].sort();
+        let median = times[k][reps / 2].as_secs_f64();
+        medians[k] = median;
+        println!(
+            "| {name} | {:.2} | {:.2} | {:.2} | {:.4} | {} |",
+            median * 1e3,
+            times[k][0].as_secs_f64() * 1e3,
+            median / 3000.0 * 1e6,
+            p_end[k] / 1e6,
+            allocations[k]
+        );
+    }
+    println!("\nport / rig, median per doStep: {:.2}\n", medians[1] / medians[0]);
+}
