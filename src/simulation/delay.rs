@@ -28,7 +28,9 @@ pub struct History {
 
 impl History {
     fn new(before: Vec<f64>) -> Self {
-        History { before, times: VecDeque::with_capacity(64), values: VecDeque::new() }
+        // Room for the samples of 3 delays at steps of T/20: none allocated per step after.
+        let width = before.len();
+        History { before, times: VecDeque::with_capacity(64), values: VecDeque::with_capacity(64 * width) }
     }
 
     fn width(&self) -> usize {
@@ -150,10 +152,30 @@ impl Delays {
         self.sent.reset(self.delay.outputs.iter().map(|&i| outputs.at(i)));
     }
 
-    /// The importer's values of the delayed inputs at `t` (a communication point).
-    pub(super) fn receive<I: Signals>(&mut self, t: f64, inputs: &I) {
+    /// The importer's values of the delayed inputs at `t` (a communication point). Returns
+    /// the time from which on the model saw other values than it now sees: infinite where
+    /// the new sample is the one the history extrapolated to, else the last sample's time
+    /// plus the delay (up to there the model saw samples only).
+    pub(super) fn receive<I: Signals>(&mut self, t: f64, inputs: &I) -> f64 {
+        let predicted = self.delay.inputs.iter().enumerate().all(|(j, &i)| {
+            let (new, old) = (inputs.at(i), self.received.value(t, j));
+            (new - old).abs() <= 1e-12 * new.abs().max(old.abs())
+        });
+        let last = self.received.times.back().copied().unwrap_or(f64::NEG_INFINITY);
         self.received.push(t, self.delay.inputs.iter().map(|&i| inputs.at(i)));
         self.received.forget_before(t - 3.0 * self.delay.time);
+        if predicted {
+            f64::INFINITY
+        } else {
+            last + self.delay.time
+        }
+    }
+
+    /// Whether the last two samples are the same: the history extrapolates a constant, and
+    /// the integrator may step on beyond `t + T` (a new sample that differs brings it back).
+    pub(super) fn steady(&self) -> bool {
+        let (h, n) = (&self.received, self.received.times.len());
+        n >= 2 && (0..h.width()).all(|i| h.at(n - 1, i) == h.at(n - 2, i))
     }
 
     /// The model's values of the delayed outputs at `t` (a communication point).

@@ -59,7 +59,9 @@ use crate::solver::{Options, Radau5, Statistics};
 /// from the samples set at the communication points, `T` late, and its delayed outputs
 /// reach the importer `T` late ([`Delays`]). Everything the model needs up to `t + T` is
 /// known at `t`: the integrator steps past communication points up to that horizon, and new
-/// samples of the delayed inputs are no change of the inputs.
+/// samples of the delayed inputs are no change of the inputs. While the samples stay the
+/// same it steps on beyond the horizon, with the history held; a sample that then differs
+/// brings it back to the communication point first, as an input change does.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Simulation<M: Model> {
     model: M,
@@ -273,7 +275,8 @@ impl<M: Model> Simulation<M> {
             // the delay's horizon the delayed inputs are extrapolated, and may change.
             _ if land => self.solver.integrate_to(&ramp, t_end),
             Some(limit) if t_end > limit => self.solver.integrate_to(&ramp, t_end),
-            Some(limit) => self.solver.integrate_past_within(&ramp, t_end, limit),
+            Some(limit) if limit < f64::INFINITY => self.solver.integrate_past_within(&ramp, t_end, limit),
+            Some(_) => self.solver.integrate_past(&ramp, t_end),
             None => self.solver.integrate_past(&ramp, t_end),
         };
         if let Err(e) = result {
@@ -295,13 +298,22 @@ impl<M: Model> Simulation<M> {
         Ok(())
     }
 
-    /// With a delay: the delayed inputs' sample at the communication point, and the time up
-    /// to which the model's inputs are known (`t_out + T`).
+    /// With a delay: the delayed inputs' sample at the communication point; where the
+    /// integrator has stepped beyond what the samples before it fixed, back to the point
+    /// (see [`Simulation::catch_up`]). Returns the time up to which the model's inputs are
+    /// known: `t_out + T`, unbounded while the samples stay the same.
     fn receive_delayed_inputs(&mut self) -> Option<f64> {
         let inputs = self.inputs();
         let d = self.delays.as_mut()?;
-        d.receive(self.t_out, &inputs);
-        Some(self.t_out + d.delay.time)
+        let differs_from = d.receive(self.t_out, &inputs);
+        // Samples that follow their extrapolation (a constant one, or a line) are likely to go
+        // on doing so: step on beyond t + T, and come back should the next one not.
+        let following = d.steady() || differs_from == f64::INFINITY;
+        let horizon = if following { f64::INFINITY } else { self.t_out + d.delay.time };
+        if self.solver.time() > differs_from {
+            self.catch_up();
+        }
+        Some(horizon)
     }
 
     /// With a delay: the delayed outputs' sample at the communication point, as the model

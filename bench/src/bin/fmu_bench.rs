@@ -23,7 +23,7 @@
 //! Pa") for `bench/scipy_bench.py`.
 //!
 //! `fmu_bench SO_PATH --profile` runs only the 40 mA step with 3000 doSteps of 1 ms, for
-//! `valgrind --tool=callgrind`.
+//! `valgrind --tool=callgrind`; `fmu_bench SO_PATH --port` prints only the brake port's section.
 //!
 //! The sections and their parts are the modules of `bpsv_bench::fmu`.
 
@@ -51,6 +51,11 @@ fn main() {
         // One 40 mA step with 3000 doSteps of 1 ms, for `valgrind --tool=callgrind`.
         let inst = Inst::new(api, 4);
         println!("p_brake {}", Problem::Step(3000).run(&inst));
+        return;
+    }
+    if args.iter().any(|a| a == "--port") {
+        // The brake port's section alone.
+        port::port_section(api, quick);
         return;
     }
     let step_1ms = c_abi::c_abi_section(api, budget, times_path);

@@ -5,7 +5,10 @@
 
 use std::time::{Duration, Instant};
 
-use brake_pressure_servo_valve::interface::vr;
+use brake_pressure_servo_valve::interface::{vr, Inputs, LoadType, Parameters};
+use brake_pressure_servo_valve::model::Valve;
+use brake_pressure_servo_valve::simulation::Simulation;
+use brake_pressure_servo_valve::solver::Statistics;
 
 use super::abi::{Api, Inst};
 use super::allocator::counters;
@@ -62,6 +65,22 @@ fn run(api: Api, load: i32) -> (Duration, f64, u64) {
     (wall, p, a1 - a0)
 }
 
+/// The same run in-process, for the integrator's counters.
+fn work(load: LoadType) -> Statistics {
+    let params = Parameters { load, ..Parameters::default() };
+    let mut sim = Simulation::<Valve>::new(params).expect("simulation");
+    sim.initialize(0.0, Inputs::default()).expect("initialize");
+    let out = sim.outputs();
+    let mut brake = ActuatorBrake::new(out.brake_port_Zc, out.brake_port_c);
+    for k in 0..3000 {
+        let u = Inputs { current: 0.04, brake_port_p: brake.p, brake_port_q: brake.q, ..Inputs::default() };
+        sim.set_inputs(u, Inputs::ZERO);
+        brake.step(sim.outputs().brake_port_c, 1e-3);
+        sim.advance((k + 1) as f64 * 1e-3).expect("advance");
+    }
+    sim.stats()
+}
+
 /// Prints the section: median and best of `reps` alternating runs of each load.
 pub fn port_section(api: Api, quick: bool) {
     let reps = if quick { 5 } else { 31 };
@@ -102,4 +121,15 @@ pub fn port_section(api: Api, quick: bool) {
         );
     }
     println!("\nport / rig, median per doStep: {:.2}\n", medians[1] / medians[0]);
+    println!("The integrator's work (in-process, the same runs):\n");
+    println!("| load | steps (rejected) | RHS | Jacobians | LU |");
+    println!("|---|---:|---:|---:|---:|");
+    for (name, load) in [("rig", LoadType::Rig), ("port", LoadType::Port)] {
+        let s = work(load);
+        println!(
+            "| {name} | {} ({}) | {} | {} | {} |",
+            s.accepted_steps, s.rejected_steps, s.rhs_evaluations, s.jacobian_evaluations, s.lu_factorizations
+        );
+    }
+    println!();
 }
