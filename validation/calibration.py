@@ -19,7 +19,7 @@ from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.model_description import ScalarVariable
 
-from fmpy_inputs import input_signal
+from fmpy_inputs import input_signal, simulate_fmu_interpolated
 from metrics import step_figures
 
 METRICS = {  # target metric -> key of metrics.step_figures
@@ -37,6 +37,8 @@ HELD_INPUTS = ("p_supply",)  # inputs a target may set, held over its step
 STEADY_TAIL = 0.1  # C(inf): mean of the last 10 % of the samples after the step
 FD_STEP = 1e-3  # relative forward-difference step of the Jacobian
 FAILED = 1e3  # residual norm of an experiment whose simulation failed
+DELAY = "delay"  # the name of the fitted time offset in the reports
+SNAP = 2e-9  # relative: times closer than this are one time (fmpy: math.isclose, 1e-9)
 
 
 class InputError(Exception):
@@ -62,13 +64,38 @@ class Model:
         self.inputs = [v.name for v in self.md.modelVariables if v.causality == "input"]
         self.outputs = [v.name for v in self.md.modelVariables if v.causality == "output"]
         self.units = {u.name: u for u in self.md.unitDefinitions}
+        self.settings: dict[str, float] = {}  # --set: parameters and inputs fixed for every experiment
 
     def unit(self, name: str) -> str:
         v = self.var[name]
         return v.unit or (v.declaredType.unit if v.declaredType is not None else None) or ""
 
     def start(self, name: str) -> float:
-        return float(self.var[name].start)
+        """The value set by --set, else the start value of the model description."""
+        return self.settings[name] if name in self.settings else float(self.var[name].start)
+
+    def items(self, name: str) -> dict[str, int]:
+        """An enumeration's items, name -> value (empty for other types)."""
+        v = self.var[name]
+        if v.type != "Enumeration" or v.declaredType is None:
+            return {}
+        return {i.name: int(i.value) for i in v.declaredType.items}
+
+    def setting(self, name: str, text: str, where: str) -> float:
+        """`text` as a value of the parameter or input `name` (an enumeration's item by its
+        value or its name), checked against the model description."""
+        v = self.var.get(name)
+        if v is None or v.causality != "input":
+            v = self.parameter(name, where, real=False)
+        items = self.items(name)
+        if text in items:
+            return items[text]
+        try:
+            value = float(text)
+        except ValueError:
+            names = f" or one of {', '.join(items)}" if items else ""
+            raise InputError(f"{where}: {name}: not a number{names} ({text!r})") from None
+        return self.check_value(name, value, where)
 
     def bounds(self, name: str) -> tuple[float, float]:
         v = self.var[name]
@@ -104,13 +131,16 @@ class Model:
         return int(value) if v.type in ("Integer", "Enumeration") else float(value)
 
 
-def parse_assignments(text: str, where: str) -> dict[str, float]:
-    """`name=value,name=value` as a dict of name -> float."""
+def parse_assignments(text: str, where: str, numbers: bool = True) -> dict[str, Any]:
+    """`name=value,name=value` as a dict of name -> float (or -> the value's text)."""
     out = {}
     for item in filter(None, (s.strip() for s in text.split(","))):
         name, eq, value = item.partition("=")
         if not eq or not name.strip():
             raise InputError(f"{where}: expected name=value, found {item!r}")
+        if not numbers:
+            out[name.strip()] = value.strip()
+            continue
         try:
             out[name.strip()] = float(value)
         except ValueError:
@@ -204,7 +234,8 @@ def read_table(path: str, lines: list[str], columns: list[str], first: int) -> t
 
 
 def check_columns(path: str, data: np.ndarray, columns: list[str], lines_of_rows: list[int], model: Model) -> None:
-    """Time not decreasing, inputs within their bounds, pressures in Pa, outputs varying."""
+    """Time not decreasing, inputs within their bounds, outputs varying (the outputs' units
+    are checked against the model's outputs: residuals.check_start)."""
     t = data[:, 0]
     back = np.flatnonzero(np.diff(t) < 0)
     if back.size:
@@ -213,10 +244,6 @@ def check_columns(path: str, data: np.ndarray, columns: list[str], lines_of_rows
                          f"{t[k - 1]:g} s (time must increase; a repeated time is a step)")
     for j, name in enumerate(columns[1:], 1):
         y = data[:, j]
-        if model.unit(name) == "Pa" and np.all(np.abs(y) < 1000):
-            raise InputError(
-                f"{path}: column {name!r}: all values below 1000 Pa: looks like MPa; the data must be SI (Pa)"
-            )
         if name in model.inputs:
             lo, hi = model.bounds(name)
             bad = np.flatnonzero((y < lo) | (y > hi))
@@ -332,6 +359,53 @@ def extract_fmu(fmu: str) -> str:
     return extract(fmu)
 
 
+def corners(exp: Experiment, hold: bool) -> tuple[np.ndarray, np.ndarray]:
+    """The record's inputs as the corners (times, values[input, corner]) of a piecewise-linear
+    function, a repeated time being a jump: the samples themselves (linear interpolation
+    between them) or, held, each sample's value up to the next sample and a jump there."""
+    t, u = exp.time, np.array([exp.inputs[n] for n in exp.inputs])
+    if not hold:
+        return t, u
+    return np.repeat(t, 2)[1:], np.repeat(u, 2, axis=1)[:, :-1]
+
+
+def values_at(ct: np.ndarray, cu: np.ndarray, g: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The piecewise-linear function of corners (ct, cu) just before and just after each
+    time of `g` (they differ at a jump); held at its first and last values outside."""
+    lo, hi = np.searchsorted(ct, g, "left"), np.searchsorted(ct, g, "right")
+    i = np.clip(lo, 1, len(ct) - 1)
+    dt = ct[i] - ct[i - 1]
+    w = np.clip(np.divide(g - ct[i - 1], dt, out=np.zeros_like(g), where=dt > 0), 0.0, 1.0)
+    between = cu[:, i - 1] * (1 - w) + cu[:, i] * w
+    between = np.where(g <= ct[0], cu[:, :1], np.where(g >= ct[-1], cu[:, -1:], between))
+    exact = hi > lo
+    left = np.where(exact, cu[:, np.minimum(lo, len(ct) - 1)], between)
+    right = np.where(exact, cu[:, np.maximum(hi - 1, 0)], between)
+    return left, right
+
+
+def input_table(exp: Experiment, delay: float, hold: bool) -> np.ndarray:
+    """fmpy's input table for a rig record: the inputs reconstructed between the samples
+    (corners), delayed by `delay`, at every sample time and every corner within the record.
+    Each time is written twice, (value before, value after), so that fmpy makes it an event
+    and lands on it: every sample and corner is a communication point, and the slope set as
+    the input derivative there is that of the segment after it. Corners within SNAP of a
+    sample time are put on it, so that fmpy does not see two events 1e-9 apart."""
+    ct, cu = corners(exp, hold)
+    ct = ct + delay
+    t = exp.time
+    k = np.clip(np.searchsorted(t, ct), 1, len(t) - 1)
+    nearest = np.where(np.abs(t[k] - ct) < np.abs(ct - t[k - 1]), t[k], t[k - 1])
+    ct = np.where(np.abs(ct - nearest) <= SNAP * np.maximum(1.0, np.abs(ct)), nearest, ct)
+    g = np.unique(np.concatenate([t, ct[(ct > t[0]) & (ct < t[-1])]]))
+    left, right = values_at(ct, cu, g)
+    rows = np.empty(2 * len(g), dtype=[("time", np.float64)] + [(n, np.float64) for n in exp.inputs])
+    rows["time"] = np.repeat(g, 2)
+    for j, n in enumerate(exp.inputs):
+        rows[n][0::2], rows[n][1::2] = left[j], right[j]
+    return rows
+
+
 class Simulator:
     """Runs experiments with fmpy's simulate_fmu on the unzipped FMU."""
 
@@ -345,14 +419,22 @@ class Simulator:
             self.messages.append(message.decode(errors="replace"))
 
     def run(
-        self, table: np.ndarray, stop: float, start_values: dict[str, float], outputs: Sequence[str], interval: float
+        self,
+        table: np.ndarray,
+        stop: float,
+        start_values: dict[str, float],
+        outputs: Sequence[str],
+        interval: float,
+        interpolate: bool = False,
     ) -> np.ndarray:
-        """simulate_fmu from table['time'][0] to stop; SimulationFailed if the FMU refuses or stops early."""
+        """simulate_fmu from table['time'][0] to stop (with the inputs' derivatives set from
+        the table if `interpolate`); SimulationFailed if the FMU refuses or stops early."""
         self.messages.clear()
+        simulate = simulate_fmu_interpolated if interpolate else simulate_fmu
         try:
-            r = simulate_fmu(self.unzipped, model_description=self.md, fmi_type="CoSimulation", input=table,
-                             start_time=float(table["time"][0]), stop_time=stop, start_values=dict(start_values),
-                             output=list(outputs), output_interval=interval, logger=self._log)
+            r = simulate(self.unzipped, model_description=self.md, fmi_type="CoSimulation", input=table,
+                         start_time=float(table["time"][0]), stop_time=stop, start_values=dict(start_values),
+                         output=list(outputs), output_interval=interval, logger=self._log)
         except FMICallException as e:
             raise SimulationFailed(f"{e}: {self.messages[-1] if self.messages else 'no message'}") from None
         if r["time"][-1] < stop - 1e-9 * max(1.0, abs(stop)):
@@ -360,19 +442,14 @@ class Simulator:
             raise SimulationFailed(f"stopped at t = {r['time'][-1]:.6g} s: {last}")
         return r
 
-    def rig(self, exp: Experiment, params: dict[str, float]) -> dict[str, np.ndarray]:
-        """The outputs at the experiment's sample times. Every sample time is made a
-        communication point (a repeated row in fmpy's input table is an event, which it lands
-        on); the inputs are set there and held to the next one, so a jump between two samples
-        is a step at the later one and a repeated time a step at that time."""
-        names = list(exp.inputs)
-        rows = []
-        for k, t in enumerate(exp.time):
-            row = (t, *(exp.inputs[n][k] for n in names))
-            rows += [row, row]
-        table = np.array(rows, dtype=[("time", np.float64)] + [(n, np.float64) for n in names])
+    def rig(
+        self, exp: Experiment, params: dict[str, float], delay: float = 0.0, hold: bool = False
+    ) -> dict[str, np.ndarray]:
+        """The outputs at the experiment's sample times, its inputs reconstructed between
+        the samples and shifted by `delay` (input_table)."""
+        table = input_table(exp, delay, hold)
         t0, t1 = float(exp.time[0]), float(exp.time[-1])
-        r = self.run(table, t1, {**exp.fixed, **params}, exp.measured, max(t1 - t0, 1e-12))
+        r = self.run(table, t1, params, exp.measured, max(t1 - t0, 1e-12), interpolate=True)
         idx = np.searchsorted(r["time"], exp.time, side="right") - 1
         if np.any(idx < 0) or not np.allclose(r["time"][idx], exp.time, rtol=1e-9, atol=1e-12):
             raise SimulationFailed("fmpy did not stop at every sample time")
@@ -399,10 +476,26 @@ def step_metrics(t: np.ndarray, y: np.ndarray, t_step: float) -> dict[str, float
 
 class Problem:
     """The weighted residual vector of the experiments and the targets as a function of the
-    fitted parameters; one task per rig file and per target experiment."""
+    fitted parameters; one task per rig file and per target experiment.
 
-    def __init__(self, names: list[str], experiments: list[Experiment], targets: list[Target]) -> None:
-        self.names, self.experiments, self.targets = names, experiments, targets
+    `names` are the fitted parameters of the FMU, `fixed` the values set for every
+    simulation (--set). The rig records' inputs are reconstructed between their samples by
+    linear interpolation, or held (`hold`), and delayed by `delay`: a time offset between
+    the recorded inputs and outputs, fitted as the last element of x if `fit_delay`."""
+
+    def __init__(
+        self,
+        names: list[str],
+        experiments: list[Experiment],
+        targets: list[Target],
+        fixed: dict[str, float] | None = None,
+        hold: bool = False,
+        fit_delay: bool = False,
+        delay: float = 0.0,
+    ) -> None:
+        self.parameters, self.experiments, self.targets = names, experiments, targets
+        self.fixed, self.hold, self.fit_delay, self.delay = dict(fixed or {}), hold, fit_delay, delay
+        self.names = names + ([DELAY] if fit_delay else [])
         self.steps = list(dict.fromkeys(t.experiment for t in targets))
         self.sizes = [sum(len(e.time) for _ in e.measured) for e in experiments]
         self.sizes += [sum(t.experiment == s for t in targets) for s in self.steps]
@@ -410,23 +503,39 @@ class Problem:
     def tasks(self) -> int:
         return len(self.experiments) + len(self.steps)
 
+    def split(self, x: np.ndarray) -> tuple[dict[str, float], float]:
+        """The FMU's parameter values and the delay at x."""
+        params = dict(zip(self.parameters, map(float, x[:len(self.parameters)]), strict=True))
+        return params, float(x[-1]) if self.fit_delay else self.delay
+
     def residual(self, sim: Simulator, task: int, x: np.ndarray) -> tuple[np.ndarray, dict[str, Any]]:
         """Task `task`'s part of the residual vector at x, and its curves: data files
         (simulated - measured) / (range * sqrt(samples)), targets (achieved - value) / tolerance."""
-        params = dict(zip(self.names, map(float, x), strict=True))
+        params, delay = self.split(x)
         if task < len(self.experiments):
             exp = self.experiments[task]
-            y = sim.rig(exp, params)
+            y = sim.rig(exp, {**self.fixed, **exp.fixed, **params}, delay, self.hold)
             w = 1.0 / math.sqrt(len(exp.time))
             r = np.concatenate([(y[o] - exp.measured[o]) / exp.range[o] * w for o in exp.measured])
             return r, y
         step = self.steps[task - len(self.experiments)]
         targets = [t for t in self.targets if t.experiment == step]
         outputs = list(dict.fromkeys(t.output for t in targets))
-        t, y = sim.step(step, params, outputs)
+        t, y = sim.step(step, {**self.fixed, **params}, outputs)
         achieved = {o: step_metrics(t, y[o], dict(step)["t_step"]) for o in outputs}
         r = np.array([(achieved[g.output][g.metric] - g.value) / g.tolerance for g in targets])
         return r, {"time": t, **y, "achieved": [achieved[g.output][g.metric] for g in targets]}
+
+    def simulated(self, r: np.ndarray) -> list[dict[str, np.ndarray]]:
+        """The simulated outputs of each rig file, recovered from its part of a residual vector."""
+        out, k = [], 0
+        for exp in self.experiments:
+            n, y = len(exp.time), {}
+            for o, meas in exp.measured.items():
+                y[o] = meas + r[k:k + n] * exp.range[o] * math.sqrt(n)
+                k += n
+            out.append(y)
+        return out
 
 
 # --- evaluation on all cores ---------------------------------------------------------------

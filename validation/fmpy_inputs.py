@@ -108,6 +108,18 @@ class InterpolatingInput(fmpy.simulation.Input):
             return np.zeros(table.shape[0])
         return (table[:, i] - table[:, i - 1]) / (t[i] - t[i - 1])
 
+    def nextEvent(self, time: float) -> float:  # noqa: N802 (fmpy's name)
+        """The first input event after `time`, as fmpy's Input.nextEvent finds it, by
+        bisection instead of a scan of every event (quadratic in a table with an event at
+        each of thousands of samples)."""
+        if self.t is None:
+            return float("inf")
+        events = self.t_events
+        i = int(np.searchsorted(events, time, side="right"))
+        while i < len(events) and isclose(events[i], time, rel_tol=1e-9):
+            i += 1
+        return float(events[i]) if i < len(events) else float("inf")
+
     def apply(self, time: float, continuous: bool = True, discrete: bool = True, after_event: bool = False) -> None:
         super().apply(time, continuous=continuous, discrete=discrete, after_event=after_event)
         if not (continuous and self.interpolate_inputs):

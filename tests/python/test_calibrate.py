@@ -22,7 +22,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 sys.path.insert(0, os.path.join(REPO, "validation"))
 import calibrate  # noqa: E402
 import calibration  # noqa: E402
-from fmpy_inputs import input_signal  # noqa: E402
+from fmpy_inputs import input_signal, simulate_fmu_interpolated  # noqa: E402
 from metrics import step_figures  # noqa: E402
 
 FMU = os.environ.get("BPSV_FMU", os.path.join(REPO, "target", "fmu", "BrakePressureServoValve.fmu"))
@@ -118,10 +118,12 @@ def test_two_parameters_from_one_experiment(two_parameter_fit):
 def test_four_parameters_from_two_experiments(start, tmp_path):
     factors = {"spool.W": 1.15, "actuator.B_seal": 0.8, "jet_pipe.r": 1.05, "spool.K": 0.9}
     truth = {n: f * start[n] for n, f in factors.items()}
-    # 20 mA with the step as a jump between samples, 40 mA with it as a repeated time
+    # 20 mA with the step as a jump to the new value at the sample of the step, 40 mA with
+    # it as a repeated time: held inputs reconstruct both exactly (no delay to fit)
     a = write_rig(tmp_path / "step20.csv", truth, 0.02, seed=2, repeated_time=False)
     b = write_rig(tmp_path / "step40.csv", truth, 0.04, seed=3)
-    result = run("--data", a, "--data", b, "--fit", ",".join(truth), "--out", tmp_path / "fit.ssv")
+    result = run("--data", a, "--data", b, "--fit", ",".join(truth), "--input-hold", "--no-fit-delay",
+                 "--out", tmp_path / "fit.ssv")
     check_recovered(result, truth, tmp_path / "fit.ssv")
     assert rms_per_range(result.stdout) == [pytest.approx(NOISE, rel=0.15)] * 2
 
@@ -149,12 +151,14 @@ def test_fit_ssv_applied_with_fmpy_reproduces_the_fitted_curve(two_parameter_fit
     assert result.returncode == 0, result.stderr
     ssv = read_ssv(str(d / "fit.ssv"))  # validates against the SSP 1.0 schema
     assert all(p.type == "Real" and p.unit for p in ssv.parameters)
-    start_values = {p.name: float(p.value) for p in ssv.parameters}
+    start_values, note = calibrate.read_fit(str(d / "fit.ssv"), FMU)
+    # a step at a repeated time: the delay is not fitted, the inputs are interpolated
+    assert note == {"inputs": "linear", "delay": "0.0", "delayFitted": "false"}
     # the rig file's rows as fmpy's input table (a repeated time is a step), as README shows
     rig = np.genfromtxt(d / "step40.csv", delimiter=",", names=True)
     table = input_signal(FMU, list(zip(rig["time"], rig["current"], strict=True)))
-    r = simulate_fmu(FMU, fmi_type="CoSimulation", input=table, start_values=start_values, output=["p_brake"],
-                     stop_time=rig["time"][-1], output_interval=DT)
+    r = simulate_fmu_interpolated(FMU, input=table, start_values=start_values, output=["p_brake"],
+                                  stop_time=rig["time"][-1], output_interval=DT)
     curve = np.genfromtxt(d / "fit.step40.csv", delimiter=",", names=True)
     times, keep = np.unique(curve["time"], return_index=True)
     np.testing.assert_allclose(r["time"], times, rtol=0, atol=1e-12)
