@@ -2,7 +2,9 @@
 //!
 //! - `cargo xtask fmu`: builds the release shared library and packages it twice
 //!   (deterministic: same sources, same bytes): `target/fmu/BrakePressureServoValve.fmu`
-//!   (FMI 2.0) and `target/fmu/fmi3/BrakePressureServoValve.fmu` (FMI 3.0).
+//!   (FMI 2.0) and `target/fmu/fmi3/BrakePressureServoValve.fmu` (FMI 3.0). FMUs written
+//!   after the library, the build script's files and this program are left as they are (every
+//!   task that needs the FMU calls this; packaging takes seconds, cargo's no-op build does not).
 //! - `cargo xtask test`: checks the formatting (`cargo fmt --check`), sets up the Python
 //!   environment if needed, lints the Python (`ruff check`, ruff.toml), runs clippy
 //!   (`--workspace --all-targets -- -D warnings`), builds the FMU (and the prototype-default FMU
@@ -128,18 +130,21 @@ fn venv() -> Result<Venv> {
         eprintln!("xtask: creating {}", root.display());
         run(Command::new(&base).args(["-m", "venv"]).arg(&root))?;
     }
-    let missing: Vec<&str> = PYTHON_PACKAGES
-        .iter()
-        .filter(|(_, module)| {
-            !Command::new(&python)
-                .args(["-c", &format!("import {module}")])
-                .stdout(Stdio::null())
-                .stderr(Stdio::null())
-                .status()
-                .is_ok_and(|s| s.success())
-        })
-        .map(|(package, _)| *package)
-        .collect();
+    // One interpreter looks for every module (without importing it): a process per module,
+    // each importing pandas or dask, took seconds on every call.
+    let modules: Vec<&str> = PYTHON_PACKAGES.iter().map(|(_, module)| *module).collect();
+    let found = output(
+        Command::new(&python)
+            .args([
+                "-c",
+                "import importlib.util, sys; print(' '.join(m for m in sys.argv[1:] if importlib.util.find_spec(m)))",
+            ])
+            .args(&modules),
+    )
+    .unwrap_or_default();
+    let found: Vec<&str> = found.split_whitespace().collect();
+    let missing: Vec<&str> =
+        PYTHON_PACKAGES.iter().filter(|(_, module)| !found.contains(module)).map(|(package, _)| *package).collect();
     if !missing.is_empty() {
         eprintln!("xtask: installing {}", missing.join(" "));
         run(Command::new(&python).args(["-m", "pip", "install", "--quiet"]).args(&missing))?;
@@ -326,6 +331,16 @@ fn build_fmu_to(env: &[(String, String)], fmu: PathBuf) -> Result<PathBuf> {
     // One binary, two FMUs: FMI 2.0 and, beside it in fmi3/, FMI 3.0 (the platform folder
     // named as each standard names it).
     let fmi3 = fmi3_path(&fmu)?;
+    let sources = [
+        library.clone(),
+        out_dir.join("index.html"),
+        out_dir.join("modelDescription.xml"),
+        out_dir.join("modelDescription3.xml"),
+        std::env::current_exe().map_err(|e| e.to_string())?,
+    ];
+    if up_to_date(&[&fmu, &fmi3], &sources) {
+        return Ok(fmu);
+    }
     for (path, platform, description) in
         [(&fmu, "linux64", "modelDescription.xml"), (&fmi3, "x86_64-linux", "modelDescription3.xml")]
     {
@@ -338,6 +353,20 @@ fn build_fmu_to(env: &[(String, String)], fmu: PathBuf) -> Result<PathBuf> {
         write_zip(path, &entries)?;
     }
     Ok(fmu)
+}
+
+/// Whether every FMU in `fmus` exists and was written after every file in `sources` was
+/// (the library, the files the build script generated, this program, which packages them):
+/// then packaging again would write the same bytes, and is skipped. Cargo rewrites the
+/// library only when it rebuilds it.
+fn up_to_date(fmus: &[&Path], sources: &[PathBuf]) -> bool {
+    let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
+    let Some(newest) =
+        sources.iter().map(|p| modified(p)).collect::<Option<Vec<_>>>().and_then(|t| t.into_iter().max())
+    else {
+        return false;
+    };
+    fmus.iter().all(|f| modified(f).is_some_and(|t| t > newest))
 }
 
 /// The FMI 3.0 FMU beside the FMI 2.0 one `fmu`: `fmi3/` in its directory.
