@@ -5,8 +5,9 @@ experiments, with what each costs.
 `simulate_model_exchange` runs fmpy's simulate_fmu with fmi_type="ModelExchange" and
 counts CVode's work (steps, right-hand sides, Jacobians: fmpy gives CVode no Jacobian, so
 each is `nx` more right-hand sides by finite differences) through the SUNDIALS library
-fmpy loads. `python validation/model_exchange.py [FMU [OUT.md]]` prints the comparison as Markdown and
-writes OUT.md; `cargo xtask validate` writes validation/INTERFACES.md.
+fmpy loads. `python validation/model_exchange.py [FMU [OUT.md]]` prints the comparison as Markdown,
+with this machine's wall times, and writes OUT.md without them (so that a run on another
+machine leaves it as it is); `cargo xtask validate` writes validation/INTERFACES.md.
 """
 
 from __future__ import annotations
@@ -147,18 +148,20 @@ def comparison(fmu: str = FMU) -> list[dict[str, object]]:
     return rows
 
 
-def markdown(rows: list[dict[str, object]]) -> str:
-    """The comparison as a Markdown table."""
+def markdown(rows: list[dict[str, object]], walls: bool = False) -> str:
+    """The comparison as a Markdown table; with this machine's wall times if `walls` (not in
+    the tracked document, which a run on another machine would rewrite)."""
+    wall = " ME wall [s] | CS wall [s] |" if walls else ""
     lines = [
         "| experiment | valve | max \\|ME − CS\\| / range (at) | CVode steps | RHS (of them for Jacobians) | "
-        "Jacobians | ME wall [s] | CS wall [s] |",
-        "|---|---|---:|---:|---:|---:|---:|---:|",
+        "Jacobians |" + wall,
+        "|---|---|---:|---:|---:|---:|" + ("---:|---:|" if walls else ""),
     ]
     for r in rows:
+        times = f" {r['me_wall']:.2f} | {r['cs_wall']:.2f} |" if walls else ""
         lines.append(
             f"| {r['experiment']} | {r['valve']} | {r['deviation']:.1e} ({r['at']:.3f} s) | {r['me_steps']} | "
-            f"{r['me_rhs'] + r['me_jacobian_rhs']} ({r['me_jacobian_rhs']}) | {r['me_jacobians']} | "
-            f"{r['me_wall']:.2f} | {r['cs_wall']:.2f} |"
+            f"{r['me_rhs'] + r['me_jacobian_rhs']} ({r['me_jacobian_rhs']}) | {r['me_jacobians']} |" + times
         )
     return "\n".join(lines) + "\n"
 
@@ -193,8 +196,10 @@ Jacobian, relative tolerance {RTOL:g}, absolute tolerances from the states' nomi
 same 1 ms samples, inputs held the same way). The deviation is the largest difference of the
 brake pressure at a common sample, as a fraction of its range in the co-simulation. CVode's
 counters come from the SUNDIALS library fmpy loads; its right-hand sides for the Jacobian are
-{step["nx"]} per Jacobian (one per declared continuous state). Wall times are this machine's,
-fmpy's Python loop included.
+{step["nx"]} per Jacobian (one per declared continuous state). The counters are the same on
+every machine; the wall times are not, and `python validation/model_exchange.py` prints them
+beside the table (on the 2-core development machine, fmpy's Python loop included: 0.7-0.9 s
+for a step through Model Exchange, 4.3-4.5 s for the ramp; 0.08-0.22 s through co-simulation).
 
 {markdown(rows)}
 What the importer's solver pays: CVode takes {step["me_steps"]} steps for the 40 mA step over
@@ -205,8 +210,8 @@ lightly damped fast modes of the lines and the relief valve lie close to the ima
 where those orders are unstable for larger steps, so CVode's error and stability control holds
 the step down. Limited to order 2 (A-stable; `CVodeSetMaxOrd`), the same run takes
 {order_two["steps"]} steps and {order_two["rhs"] + order_two["jacobian_rhs"]} right-hand sides
-in {order_two["wall"]:.2f} s instead of {step["me_steps"]} and
-{step["me_rhs"] + step["me_jacobian_rhs"]} in {step["me_wall"]:.2f} s.
+instead of {step["me_steps"]} and {step["me_rhs"] + step["me_jacobian_rhs"]} (and 0.30 s instead
+of 0.77 s on the development machine).
 
 Which to use: co-simulation where the tool allows it (fmpy, a co-simulation master, SSP): the
 FMU integrates with a method suited to this stiff, oscillatory system, carries its Jacobian
@@ -228,4 +233,4 @@ if __name__ == "__main__":
     if len(sys.argv) > 2:
         with open(sys.argv[2], "w", encoding="utf-8") as f:
             f.write(document(rows, max_order_two(fmu)))
-    print(markdown(rows), end="")
+    print(markdown(rows, walls=True), end="")

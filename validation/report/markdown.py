@@ -10,7 +10,7 @@ import numpy as np
 from report.experiments import AMPLITUDES, BIAS, F_SWEEP, STEP_SIZES
 from report.figures import PAPER_OVERSHOOT
 from report.metrics import ranked, smallest_regulating_a2, worst_column
-from report.numbers import hz, mpa, pct, pp, table
+from report.numbers import hz, mpa, pct, pp, residual, table
 from rig import OUTPUTS, REFERENCE, STATIC_CURRENTS, STATIC_OUTPUTS, STATIC_SUPPLIES, TITLES, VALVES, reference_times
 
 TARGET_PP = 2.0  # percentage points
@@ -271,7 +271,7 @@ def frequency_rows(out: dict) -> list[list[str]]:
             s = e["sweeps"][amp]
             rows.append([name, f"sine sweep ±{amp * 1e3:g} mA", hz(s["bw"]), hz(s["f90"]),
                          f"{s['db'].max():+.1f} dB (grid)", f"{s['ddb']:.2g} dB / {s['dph']:.2g}°",
-                         f"{s['resid'].max() * 100:.2g} %"])
+                         residual(s['resid'].max())])
     return rows
 
 
@@ -287,7 +287,7 @@ def frequency_details(out: dict) -> list[str]:
             for amp in AMPLITUDES:
                 s = e["sweeps"][amp]
                 cells += [f"{s['db'][k]:+.2f} / {s['phase'][k]:.1f}", f"{s['x_amp'][k] * 1e6:.2g}",
-                          f"{s['resid'][k] * 100:.2g} %"]
+                          residual(s['resid'][k])]
             r.append(cells)
         header = ["f [Hz]", "linearisation [dB / deg]", f"sweep ±{AMPLITUDES[0] * 1e3:g} mA [dB / deg]",
                   "spool amplitude [µm]", "harmonic residual", f"sweep ±{AMPLITUDES[1] * 1e3:g} mA [dB / deg]",

@@ -16,6 +16,18 @@ def pct(x: float | None, digits: int = 1) -> str:
     return "–" if x is None else f"{100 * x:.{digits}f} %"
 
 
+# A sine fit's harmonic residual below this is the integration error at the small-signal
+# amplitude (a fundamental of some kPa against rtol 1e-6 of pressures of MPa): its digits
+# change with the machine's floating-point paths (0.0061 % here, 0.006 % there), so the report
+# gives only the bound and stays the same wherever it is generated.
+RESIDUAL_FLOOR = 5e-4
+
+
+def residual(x: float) -> str:
+    """A harmonic residual (fraction of the fundamental) in %, or below RESIDUAL_FLOOR as a bound."""
+    return f"< {100 * RESIDUAL_FLOOR:g} %" if x < RESIDUAL_FLOOR else f"{100 * x:.2g} %"
+
+
 def pp(x: float) -> str:
     """A difference of two fractions in percentage points, signed, no "-0.0"."""
     v = round(100 * x, 1)
