@@ -24,7 +24,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(
 import calibrate  # noqa: E402
 import calibration  # noqa: E402
 import residuals  # noqa: E402
-from fmpy_inputs import input_signal  # noqa: E402
+from fmpy_inputs import input_signal, simulate_fmu_interpolated  # noqa: E402
 
 ACQUISITION_DELAY = 7e-4  # s, of the outputs against the inputs
 T_STEP = 0.0503  # s: between two samples at 1 kHz (0.3 of the way) and at 5 kHz (half way)
@@ -94,8 +94,16 @@ def test_two_parameters_and_the_delay_from_a_1khz_record(truth, record_1khz, tmp
     delay, half = printed["delay"]
     assert abs(delay - expected_delay(1000)) <= half < 2e-4, result.stdout  # fitted by default: a step between samples
     assert rms_per_range(result.stdout) == [pytest.approx(NOISE, rel=0.15)]
-    _, note = calibrate.read_fit(str(tmp_path / "fit.ssv"), FMU)
+    start_values, note = calibrate.read_fit(str(tmp_path / "fit.ssv"), FMU)
     assert note["inputs"] == "linear" and float(note["delay"]) == pytest.approx(delay, rel=1e-6)
+    # applied as README says, the .ssv reproduces the fitted curve
+    exp = calibration.read_rig(str(record_1khz), calibration.Model(FMU), [])
+    table = calibration.input_table(exp, float(note["delay"]), note["inputs"] == "hold")
+    r = simulate_fmu_interpolated(FMU, input=table, start_values=start_values, output=["p_brake"],
+                                  stop_time=exp.time[-1], output_interval=exp.time[-1] - exp.time[0])
+    curve = np.genfromtxt(tmp_path / "fit.step40.csv", delimiter=",", names=True)
+    at_samples = r["p_brake"][np.searchsorted(r["time"], exp.time, side="right") - 1]
+    np.testing.assert_array_equal(at_samples, curve["p_brake_fitted"])
 
 
 def test_four_parameters_from_records_at_5khz_and_1khz(start, tmp_path):
