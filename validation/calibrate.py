@@ -1,22 +1,29 @@
 """Fit parameters of the packaged FMU to rig data and to step-metric targets.
 
     python validation/calibrate.py --data RIG.csv [--data MORE.csv ...] --fit NAME[,NAME...]
-        [--start NAME=VALUE,...] [--targets TARGETS.toml] --out FIT.ssv [--fmu PATH]
-        [--max-evaluations N]
+        [--start NAME=VALUE,...] [--set NAME=VALUE,...] [--input-hold] [--fit-delay | --no-fit-delay]
+        [--delay SECONDS] [--targets TARGETS.toml] --out FIT.ssv [--fmu PATH] [--max-evaluations N]
 
 (`cargo xtask calibrate ...` builds the FMU and runs this with the same arguments.)
 
 Bounded nonlinear least squares (scipy.optimize.least_squares, 'trf') on fmpy simulations of
 the FMU, within the parameters' min/max of its modelDescription.xml, from their start values
-or --start. Each file is one experiment; each output's residual is divided by its measured
-range and by the square root of the file's number of samples, each target's by its
-tolerance. The Jacobian is taken by forward differences, its columns on all cores.
+or --start; --set fixes parameters of any type and inputs for every experiment. Each file is
+one experiment, its inputs reconstructed between the samples by linear interpolation (the
+FMU's input derivatives) or held (--input-hold), and delayed against the outputs by a fitted
+offset (by default where an input jumps between two samples). Each output's residual is
+divided by its measured range and by the square root of the file's number of samples, each
+target's by its tolerance. The Jacobian is taken by forward differences, its columns on all
+cores.
 
 Prints the fitted values with 95 % intervals, the correlations (a warning for every pair
-above 0.95), the residual rms per output and the targets reached; writes FIT.ssv (SSP 1.0
-parameter values), FIT.png (measured against fitted) and, for each rig file, FIT.<file>.csv
-(the measured and the fitted outputs at its sample times). The file formats are described in
-README.md ("Calibrating to your rig data"). Bad input: a one-line message, exit code 2.
+above 0.95), the residual rms per output, a warning for every file and output whose
+residuals are not white, and the targets reached; writes FIT.ssv (SSP 1.0 parameter values,
+the --set ones beside the fitted, the delay in an annotation), FIT.png (measured against
+fitted, the residuals' autocorrelation) and, for each rig file, FIT.<file>.csv (the measured
+and the fitted outputs at its sample times). The file formats are described in README.md
+("Calibrating to your rig data"). Bad input, and units the model's outputs show to be wrong:
+a one-line message, exit code 2.
 """
 
 import argparse

@@ -15,6 +15,7 @@
 //!   `validation/reference/`, and prints the key figures.
 //! - `cargo xtask demo`: the same as `validate` (the paper's experiments and the report).
 //! - `cargo xtask calibrate --data RIG.csv [--data ...] --fit NAME[,NAME...] [--start NAME=VALUE,...]
+//!   [--set NAME=VALUE,...] [--input-hold] [--fit-delay | --no-fit-delay] [--delay SECONDS]
 //!   [--targets TARGETS.toml] --out FIT.ssv`: builds the FMU and fits its parameters to rig
 //!   data and step-metric targets (`validation/calibrate.py`, arguments passed through; exits
 //!   with its exit code, 2 for bad input).
