@@ -444,8 +444,7 @@ def setup(
     if fit_delay:
         x0, lower, upper = np.r_[x0, args.delay], np.r_[lower, -bound], np.r_[upper, bound]
         scale = np.r_[scale, spacing]
-    fixed = {n: v for n, v in model.settings.items() if model.var[n].causality == "parameter"}
-    problem = C.Problem(names, experiments, targets, fixed, hold=args.input_hold, fit_delay=fit_delay,
+    problem = C.Problem(names, experiments, targets, model.settings, hold=args.input_hold, fit_delay=fit_delay,
                         delay=args.delay)
     return model, problem, x0, lower, upper, scale
 

@@ -19,7 +19,7 @@ from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.model_description import ScalarVariable
 
-from fmpy_inputs import input_signal, simulate_fmu_interpolated
+from fmpy_inputs import input_signal, real_inputs, simulate_fmu_interpolated
 from metrics import step_figures
 
 METRICS = {  # target metric -> key of metrics.step_figures
@@ -458,12 +458,16 @@ class Simulator:
     def step(
         self, experiment: tuple, params: dict[str, float], outputs: Sequence[str]
     ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        """The step experiment of a target: time and outputs."""
+        """The step experiment of a target: time and outputs. Inputs among `params` (from
+        --set) are held at their values, unless the target gives them."""
         e = dict(experiment)
         t_step, t_end, current = e["t_step"], e["t_end"], e["current"]
         rows = [(0.0, 0.0), (t_step, 0.0), (t_step, current), (t_end, current)]
-        table = input_signal(self.md, rows, **{n: e[n] for n in HELD_INPUTS})
-        r = self.run(table, t_end, {**dict(e["fixed"]), **params}, outputs, e["interval"])
+        inputs = real_inputs(self.md)
+        held = {**{n: v for n, v in params.items() if n in inputs}, **{n: e[n] for n in HELD_INPUTS}}
+        table = input_signal(self.md, rows, **held)
+        start = {n: v for n, v in {**dict(e["fixed"]), **params}.items() if n not in inputs}
+        r = self.run(table, t_end, start, outputs, e["interval"])
         return r["time"], {o: np.asarray(r[o], dtype=float) for o in outputs}
 
 
@@ -478,10 +482,11 @@ class Problem:
     """The weighted residual vector of the experiments and the targets as a function of the
     fitted parameters; one task per rig file and per target experiment.
 
-    `names` are the fitted parameters of the FMU, `fixed` the values set for every
-    simulation (--set). The rig records' inputs are reconstructed between their samples by
-    linear interpolation, or held (`hold`), and delayed by `delay`: a time offset between
-    the recorded inputs and outputs, fitted as the last element of x if `fit_delay`."""
+    `names` are the fitted parameters of the FMU, `fixed` the parameters and inputs set for
+    every simulation (--set; a rig file's column of an input takes precedence). The rig
+    records' inputs are reconstructed between their samples by linear interpolation, or held
+    (`hold`), and delayed by `delay`: a time offset between the recorded inputs and outputs,
+    fitted as the last element of x if `fit_delay`."""
 
     def __init__(
         self,
@@ -514,7 +519,8 @@ class Problem:
         params, delay = self.split(x)
         if task < len(self.experiments):
             exp = self.experiments[task]
-            y = sim.rig(exp, {**self.fixed, **exp.fixed, **params}, delay, self.hold)
+            fixed = {n: v for n, v in self.fixed.items() if n not in exp.inputs}  # inputs: in the table
+            y = sim.rig(exp, {**fixed, **exp.fixed, **params}, delay, self.hold)
             w = 1.0 / math.sqrt(len(exp.time))
             r = np.concatenate([(y[o] - exp.measured[o]) / exp.range[o] * w for o in exp.measured])
             return r, y

@@ -11,6 +11,7 @@ and the unit checks on their own.
 
 import os
 import re
+import shutil
 import sys
 from pathlib import Path
 
@@ -216,3 +217,27 @@ def test_a_fit_far_above_the_range_is_no_fit():
     assert residuals.check_fit(model, [exp], [{"p_brake": exp.measured["p_brake"] + 0.5}]) is None
     message = residuals.check_fit(model, [exp], [{"p_brake": exp.measured["p_brake"] + 3.0}])
     assert message is not None and "the residual rms of p_brake is 3 times its range" in message
+
+
+def test_an_input_set_for_every_experiment_is_the_default_of_the_targets():
+    model = calibration.Model(FMU)
+    model.settings = {"p_supply": 10e6}
+    toml = Path(os.environ.get("TMPDIR", "/tmp")) / f"set_input_{os.getpid()}.toml"
+    toml.write_text('[[target]]\ncurrent = 0.04\nmetric = "steady_pressure"\nvalue = 1e7\ntolerance = 1e5\n'
+                    't_end = 0.5\n')
+    try:
+        targets = calibration.read_targets(str(toml), model, [])
+    finally:
+        toml.unlink()
+    assert dict(targets[0].experiment)["p_supply"] == 10e6  # the target's default is the --set value
+    unzipped = calibration.extract_fmu(FMU)
+    try:
+        sim = calibration.Simulator(unzipped)
+        steady = {}
+        for supply in (10e6, 15e6):
+            experiment = tuple(sorted({**dict(targets[0].experiment), "p_supply": supply}.items()))
+            _, y = sim.step(experiment, {}, ["p_brake"])
+            steady[supply] = y["p_brake"][-1]
+    finally:
+        shutil.rmtree(unzipped, ignore_errors=True)
+    assert steady[10e6] < 0.8 * steady[15e6]
