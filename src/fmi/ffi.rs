@@ -23,6 +23,7 @@ mod exchange;
 pub use exchange::*;
 
 const OK: sys::fmi2Status = sys::fmi2Status_fmi2OK;
+const WARNING: sys::fmi2Status = sys::fmi2Status_fmi2Warning;
 const ERROR: sys::fmi2Status = sys::fmi2Status_fmi2Error;
 
 /// `ptr[..n]`; `ptr` may be NULL when `n` is 0.
@@ -173,6 +174,7 @@ pub unsafe fn free_instance<M: FmuModel>(c: sys::fmi2Component) {
         return;
     }
     let _ = catch_unwind(AssertUnwindSafe(|| {
+        handle::free_owned::<Snapshot<M>>(p as usize);
         (*p).tag = 0;
         drop(Box::from_raw(p));
     }));
@@ -455,11 +457,29 @@ pub unsafe fn get_boolean_status<M: FmuModel>(
 }
 
 unsafe fn snapshot_ref<'a, M>(state: sys::fmi2FMUstate) -> Result<&'a mut Snapshot<M>, String> {
-    handle::handle_ref::<Snapshot<M>>(state)
+    handle::state::<Snapshot<M>>(state)
 }
 
-unsafe fn store<M: FmuModel>(slot: *mut sys::fmi2FMUstate, snapshot: Snapshot<M>) -> Result<sys::fmi2Status, String> {
-    handle::store(slot, snapshot).map(|()| OK)
+/// fmi2OK, or fmi2Warning with the warning logged where [`handle`] recognised the
+/// importer's mistake (a state passed where its address belongs) and did what was asked.
+fn recognised<M: FmuModel>(inst: &Instance<M>, call: Call, warning: Option<String>) -> sys::fmi2Status {
+    match warning {
+        None => OK,
+        Some(w) => {
+            inst.logger.log(WARNING, &format!("{}: {w}", call.name()));
+            WARNING
+        }
+    }
+}
+
+unsafe fn store<M: FmuModel>(
+    inst: &Instance<M>,
+    call: Call,
+    slot: *mut sys::fmi2FMUstate,
+    snapshot: Snapshot<M>,
+) -> Result<sys::fmi2Status, String> {
+    let owner = inst as *const Instance<M> as usize;
+    Ok(recognised(inst, call, handle::store(slot, snapshot, owner)?))
 }
 
 /// fmi2GetFMUstate.
@@ -467,7 +487,7 @@ unsafe fn store<M: FmuModel>(slot: *mut sys::fmi2FMUstate, snapshot: Snapshot<M>
 /// # Safety
 /// As [`with`]; `*state` is NULL or a state of this FMU.
 pub unsafe fn get_fmu_state<M: FmuModel>(c: sys::fmi2Component, state: *mut sys::fmi2FMUstate) -> sys::fmi2Status {
-    with::<M>(c, Call::GetFMUstate, |inst| store(state, inst.snapshot()))
+    with::<M>(c, Call::GetFMUstate, |inst| store(inst, Call::GetFMUstate, state, inst.snapshot()))
 }
 
 /// fmi2SetFMUstate.
@@ -483,7 +503,9 @@ pub unsafe fn set_fmu_state<M: FmuModel>(c: sys::fmi2Component, state: sys::fmi2
 /// # Safety
 /// As [`with`]; `*state` is NULL or a state of this FMU, not used afterwards.
 pub unsafe fn free_fmu_state<M: FmuModel>(c: sys::fmi2Component, state: *mut sys::fmi2FMUstate) -> sys::fmi2Status {
-    with::<M>(c, Call::FreeFMUstate, |_| handle::free::<Snapshot<M>>(state).map(|()| OK))
+    with::<M>(c, Call::FreeFMUstate, |inst| {
+        Ok(recognised(inst, Call::FreeFMUstate, handle::free::<Snapshot<M>>(state)?))
+    })
 }
 
 /// fmi2SerializedFMUstateSize.
@@ -532,8 +554,8 @@ pub unsafe fn deserialize<M: FmuModel>(
     size: usize,
     state: *mut sys::fmi2FMUstate,
 ) -> sys::fmi2Status {
-    with::<M>(c, Call::DeSerializeFMUstate, |_| {
+    with::<M>(c, Call::DeSerializeFMUstate, |inst| {
         let data = slice(bytes as *const u8, size, "serializedState")?;
-        store(state, Snapshot::<M>::deserialize(data)?)
+        store(inst, Call::DeSerializeFMUstate, state, Snapshot::<M>::deserialize(data)?)
     })
 }

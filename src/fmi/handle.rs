@@ -1,59 +1,231 @@
-//! Values handed to the importer behind opaque pointers (the FMU states of FMI 2.0 and
-//! FMI 3.0), recognised by a tag when they come back, so that a NULL or foreign pointer is
-//! an error instead of undefined behaviour (in as far as reading it is possible at all).
+//! The FMU states handed to the importer behind opaque pointers (FMI 2.0's `fmi2FMUstate`,
+//! FMI 3.0's `fmi3FMUState`), known by a registry of the live ones instead of guessed from
+//! what a pointer points to.
+//!
+//! Every state this library makes is registered (its address, which ABI's it is, the
+//! instance that made it) until it is freed. A pointer the importer passes back is looked
+//! up before anything is read through it:
+//!
+//! - as a state (fmi2SetFMUstate, fmi2SerializeFMUstate, ...): it must be a live state of
+//!   that ABI; otherwise fmi2Error, and nothing is read through it;
+//! - as the address of a state (fmi2GetFMUstate, fmi2FreeFMUstate, fmi2DeSerializeFMUstate
+//!   take an `fmi2FMUstate*`): a live state itself is the importer's mistake, recognised
+//!   without reading anything (fmusim 0.0.39 frees its states so); otherwise the pointer is
+//!   taken as the address the standard asks for, checked to be non-NULL and aligned, and
+//!   the pointer read there must be NULL or a live state.
+//!
+//! What cannot be checked: an address argument that is neither a live state nor readable
+//! memory (the standard's contract is that it is the importer's variable) is read once
+//! (eight bytes) before it is refused. A freed state whose memory a new state reuses is
+//! that new state. A state used by one thread while another frees it is the importer's
+//! race, as with any FMI object.
 
+use std::collections::BTreeMap;
 use std::ffi::c_void;
+use std::sync::{Mutex, MutexGuard, PoisonError};
 
-/// A value behind an opaque pointer, with its tag.
-pub trait Tagged {
-    /// The tag of a live value.
-    const TAG: u64;
+/// Which ABI a state belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    Fmi2,
+    Fmi3,
+}
+
+impl Kind {
+    fn describe(self) -> &'static str {
+        match self {
+            Kind::Fmi2 => "an FMI 2.0 fmi2FMUstate",
+            Kind::Fmi3 => "an FMI 3.0 fmi3FMUState",
+        }
+    }
+}
+
+/// A value handed to the importer as an FMU state.
+pub trait Handle: Sized {
+    /// The ABI it belongs to.
+    const KIND: Kind;
     /// What the standard calls it, for messages ("FMUstate", "FMUState").
     const NAME: &'static str;
-    /// Who makes it, for messages ("this FMU").
-    const MAKER: &'static str;
-    /// Its tag field.
-    fn tag_mut(&mut self) -> &mut u64;
 }
 
-/// The value behind `p`, refused if `p` is NULL or carries another tag.
-///
-/// # Safety
-/// `p` is NULL or points to readable memory of at least a `T`.
-pub unsafe fn handle_ref<'a, T: Tagged>(p: *mut c_void) -> Result<&'a mut T, String> {
-    let Some(value) = (p as *mut T).as_mut() else { return Err(format!("{} is NULL", T::NAME)) };
-    if *value.tag_mut() != T::TAG {
-        return Err(format!("{} was not made by {}", T::NAME, T::MAKER));
-    }
-    Ok(value)
+/// What the registry holds of a live state.
+struct Entry {
+    kind: Kind,
+    /// The address of the instance that made it ([`free_owned`]).
+    owner: usize,
 }
 
-/// Stores `value` in `*slot`: in place when `*slot` holds one already (as both standards
-/// allow), else in a new allocation.
-///
-/// # Safety
-/// `slot` is NULL or writable; `*slot` is NULL or a live value of `T`.
-pub unsafe fn store<T: Tagged>(slot: *mut *mut c_void, value: T) -> Result<(), String> {
-    let slot = slot.as_mut().ok_or_else(|| format!("{} is NULL", T::NAME))?;
-    if slot.is_null() {
-        *slot = Box::into_raw(Box::new(value)) as *mut c_void;
-    } else {
-        *handle_ref::<T>(*slot)? = value;
-    }
-    Ok(())
+static LIVE: Mutex<BTreeMap<usize, Entry>> = Mutex::new(BTreeMap::new());
+
+/// The registry (a panic while it was held cannot have left it inconsistent: every update
+/// is one map operation).
+fn live() -> MutexGuard<'static, BTreeMap<usize, Entry>> {
+    LIVE.lock().unwrap_or_else(PoisonError::into_inner)
 }
 
-/// Frees the value in `*slot` (nothing if it is NULL) and sets `*slot` to NULL.
+/// What the registry says of a pointer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Known {
+    /// A live state of the ABI asked about.
+    Live,
+    /// A live state of the other ABI.
+    Other(Kind),
+    Unknown,
+}
+
+fn known<T: Handle>(p: *const c_void) -> Known {
+    match live().get(&(p as usize)) {
+        Some(e) if e.kind == T::KIND => Known::Live,
+        Some(e) => Known::Other(e.kind),
+        None => Known::Unknown,
+    }
+}
+
+/// The number of live states of `T` (for the tests).
+pub fn count<T: Handle>() -> usize {
+    live().values().filter(|e| e.kind == T::KIND).count()
+}
+
+fn not_live<T: Handle>(p: *const c_void, why: Known) -> String {
+    match why {
+        Known::Other(kind) => format!("{p:?} is {}, not {}; nothing was read through it", kind.describe(), T::KIND.describe()),
+        _ => format!(
+            "{p:?} is no {} this FMU made and has not freed (freed already, or never made by it); nothing was read through it",
+            T::NAME
+        ),
+    }
+}
+
+/// The state behind `p` (an argument that is a state), refused unless `p` is a live state
+/// of `T`. A state of another instance of this library is accepted, as its bytes are.
 ///
 /// # Safety
-/// As [`store`]; the value is not used afterwards.
-pub unsafe fn free<T: Tagged>(slot: *mut *mut c_void) -> Result<(), String> {
-    let slot = slot.as_mut().ok_or_else(|| format!("{} is NULL", T::NAME))?;
-    if !slot.is_null() {
-        let value: *mut T = handle_ref::<T>(*slot)?;
-        *(*value).tag_mut() = 0;
-        drop(Box::from_raw(value));
-        *slot = std::ptr::null_mut();
+/// Another thread does not free `p` while the reference lives.
+pub unsafe fn state<'a, T: Handle>(p: *mut c_void) -> Result<&'a mut T, String> {
+    if p.is_null() {
+        return Err(format!("{} is NULL", T::NAME));
     }
-    Ok(())
+    match known::<T>(p) {
+        Known::Live => Ok(&mut *(p as *mut T)),
+        why => Err(not_live::<T>(p, why)),
+    }
+}
+
+/// What an argument that is the address of a state (`fmi2FMUstate*`) turned out to be.
+enum Slot<T> {
+    /// The address of a NULL state.
+    Empty(*mut *mut c_void),
+    /// The address of a live state.
+    Holding(*mut *mut c_void, *mut T),
+    /// A live state itself, passed where its address belongs.
+    Mistaken(*mut T),
+}
+
+/// `p` as the address of a state, or why not: see the module's documentation for what is
+/// read when.
+///
+/// # Safety
+/// `p` is a live state, NULL, misaligned, or readable and writable (the standard's
+/// contract for this argument).
+unsafe fn slot<T: Handle>(p: *mut *mut c_void) -> Result<Slot<T>, String> {
+    if p.is_null() {
+        return Err(format!("the address of the {} is NULL", T::NAME));
+    }
+    match known::<T>(p as *const c_void) {
+        Known::Live => return Ok(Slot::Mistaken(p as *mut T)),
+        Known::Other(kind) => return Err(not_live::<T>(p as *const c_void, Known::Other(kind))),
+        Known::Unknown => {}
+    }
+    if !p.is_aligned() {
+        return Err(format!(
+            "{p:?} is neither a live {} of this FMU nor the address of one (misaligned); nothing was read through it",
+            T::NAME
+        ));
+    }
+    let held = *p;
+    if held.is_null() {
+        return Ok(Slot::Empty(p));
+    }
+    match known::<T>(held) {
+        Known::Live => Ok(Slot::Holding(p, held as *mut T)),
+        why => Err(format!("the {} at {p:?}: {}", T::NAME, not_live::<T>(held, why))),
+    }
+}
+
+/// The warning for a state passed where its address belongs, and what was done.
+fn mistaken<T: Handle>(done: &str) -> String {
+    format!("the {name} itself was passed where the standard asks for its address ({name}*): {done}", name = T::NAME)
+}
+
+/// Stores `value` behind the address `p`: in place when it holds a state already (as both
+/// standards allow), else in a new state registered as `owner`'s. `Ok(Some(warning))`: `p`
+/// was a state itself, which now holds `value`.
+///
+/// # Safety
+/// As [`slot`].
+pub unsafe fn store<T: Handle>(p: *mut *mut c_void, value: T, owner: usize) -> Result<Option<String>, String> {
+    match slot::<T>(p)? {
+        Slot::Empty(s) => {
+            let state = Box::into_raw(Box::new(value));
+            live().insert(state as usize, Entry { kind: T::KIND, owner });
+            *s = state as *mut c_void;
+            Ok(None)
+        }
+        Slot::Holding(_, state) => {
+            *state = value;
+            Ok(None)
+        }
+        Slot::Mistaken(state) => {
+            *state = value;
+            Ok(Some(mistaken::<T>("the state was written into that state, in place")))
+        }
+    }
+}
+
+/// Frees the state behind the address `p` (nothing if it is NULL) and sets it to NULL.
+/// `Ok(Some(warning))`: `p` was a live state itself; it is freed.
+///
+/// # Safety
+/// As [`slot`]; the state is not used afterwards.
+pub unsafe fn free<T: Handle>(p: *mut *mut c_void) -> Result<Option<String>, String> {
+    match slot::<T>(p)? {
+        Slot::Empty(_) => Ok(None),
+        Slot::Holding(s, state) => {
+            release(state);
+            *s = std::ptr::null_mut();
+            Ok(None)
+        }
+        Slot::Mistaken(state) => {
+            release(state);
+            Ok(Some(mistaken::<T>("it is freed, and the variable that holds it could not be set to NULL")))
+        }
+    }
+}
+
+/// Unregisters and drops a live state.
+///
+/// # Safety
+/// `state` is a live state of `T`.
+unsafe fn release<T: Handle>(state: *mut T) {
+    live().remove(&(state as usize));
+    drop(Box::from_raw(state));
+}
+
+/// Frees every live state of `T` that `owner` made (at fmi2FreeInstance: the standard has
+/// it free everything its functions allocated); returns how many.
+pub fn free_owned<T: Handle>(owner: usize) -> usize {
+    let states: Vec<usize> = {
+        let mut live = live();
+        let mine: Vec<usize> =
+            live.iter().filter(|(_, e)| e.kind == T::KIND && e.owner == owner).map(|(&p, _)| p).collect();
+        for p in &mine {
+            live.remove(p);
+        }
+        mine
+    };
+    for &p in &states {
+        // SAFETY: registered by `store` as a Box<T> and just unregistered.
+        drop(unsafe { Box::from_raw(p as *mut T) });
+    }
+    states.len()
 }

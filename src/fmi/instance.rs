@@ -19,7 +19,6 @@ const ERROR: sys::fmi2Status = sys::fmi2Status_fmi2Error;
 /// Tags a pointer handed to the importer, so that a wrong pointer passed back is
 /// recognised (in as far as reading it is possible at all).
 pub(crate) const INSTANCE_TAG: u64 = 0x4650_4d49_4e53_5432; // "FPMINST2"
-pub(crate) const SNAPSHOT_TAG: u64 = 0x4650_4d53_4e41_5032; // "FPMSNAP2"
 
 /// An FMU instance (the `fmi2Component`).
 pub struct Instance<M: FmuModel> {
@@ -34,21 +33,17 @@ pub struct Instance<M: FmuModel> {
     traced: bool,
 }
 
-/// A saved FMU state (the `fmi2FMUstate`): a deep copy of everything that evolves.
+/// A saved FMU state (the `fmi2FMUstate`): a deep copy of everything that evolves. The
+/// importer gets it as a pointer that [`handle`](super::handle) registers.
 #[derive(Clone)]
 pub struct Snapshot<M> {
-    pub(crate) tag: u64,
     state: State,
     model: M,
 }
 
-impl<M> super::handle::Tagged for Snapshot<M> {
-    const TAG: u64 = SNAPSHOT_TAG;
+impl<M> super::handle::Handle for Snapshot<M> {
+    const KIND: super::handle::Kind = super::handle::Kind::Fmi2;
     const NAME: &'static str = "FMUstate";
-    const MAKER: &'static str = "this FMU";
-    fn tag_mut(&mut self) -> &mut u64 {
-        &mut self.tag
-    }
 }
 
 /// The variable behind a value reference, or a message naming the unknown reference.
@@ -489,7 +484,7 @@ impl<M: FmuModel> Instance<M> {
 
     /// fmi2GetFMUstate.
     pub fn snapshot(&self) -> Snapshot<M> {
-        Snapshot { tag: SNAPSHOT_TAG, state: self.state, model: self.model.clone() }
+        Snapshot { state: self.state, model: self.model.clone() }
     }
 
     /// fmi2SetFMUstate: a state of an instance of the same interface.
@@ -559,7 +554,7 @@ impl<M: FmuModel> Snapshot<M> {
                 model.interface().map_or("not initialized".to_string(), |i| format!("initialized for {}", i.name()));
             return Err(format!("serialized state is inconsistent: instance state {state} with a model {model_phase}"));
         }
-        Ok(Snapshot { tag: SNAPSHOT_TAG, state, model })
+        Ok(Snapshot { state, model })
     }
 }
 

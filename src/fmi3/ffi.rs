@@ -13,7 +13,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 pub use fmi_sys::fmi3 as sys;
 
-use super::instance::{Instance, Snapshot, StepEnd, ERROR, INSTANCE_TAG, OK};
+use super::instance::{Instance, Snapshot, StepEnd, ERROR, INSTANCE_TAG, OK, WARNING};
 use super::state_machine::Call;
 use super::Fmi3Model;
 use crate::fmi::ffi::{out, slice, slice_mut};
@@ -162,6 +162,7 @@ pub unsafe fn free_instance<M: Fmi3Model>(c: sys::fmi3Instance) {
         return;
     }
     let _ = catch_unwind(AssertUnwindSafe(|| {
+        handle::free_owned::<Snapshot<M>>(p as usize);
         (*p).tag = 0;
         drop(Box::from_raw(p));
     }));
@@ -319,11 +320,29 @@ pub unsafe fn not_provided<M: Fmi3Model>(c: sys::fmi3Instance, call: Call) -> sy
 }
 
 unsafe fn snapshot_ref<'a, M>(state: sys::fmi3FMUState) -> Result<&'a mut Snapshot<M>, String> {
-    handle::handle_ref::<Snapshot<M>>(state)
+    handle::state::<Snapshot<M>>(state)
 }
 
-unsafe fn store<M: Fmi3Model>(slot: *mut sys::fmi3FMUState, snapshot: Snapshot<M>) -> Result<sys::fmi3Status, String> {
-    handle::store(slot, snapshot).map(|()| OK)
+/// fmi3OK, or fmi3Warning with the warning logged where [`handle`] recognised the
+/// importer's mistake (a state passed where its address belongs) and did what was asked.
+fn recognised<M: Fmi3Model>(inst: &Instance<M>, call: Call, warning: Option<String>) -> sys::fmi3Status {
+    match warning {
+        None => OK,
+        Some(w) => {
+            inst.logger.log(WARNING, &format!("{}: {w}", call.name()));
+            WARNING
+        }
+    }
+}
+
+unsafe fn store<M: Fmi3Model>(
+    inst: &Instance<M>,
+    call: Call,
+    slot: *mut sys::fmi3FMUState,
+    snapshot: Snapshot<M>,
+) -> Result<sys::fmi3Status, String> {
+    let owner = inst as *const Instance<M> as usize;
+    Ok(recognised(inst, call, handle::store(slot, snapshot, owner)?))
 }
 
 /// fmi3GetFMUState.
@@ -331,7 +350,7 @@ unsafe fn store<M: Fmi3Model>(slot: *mut sys::fmi3FMUState, snapshot: Snapshot<M
 /// # Safety
 /// As [`with`]; `*state` is NULL or a state of this FMU.
 pub unsafe fn get_fmu_state<M: Fmi3Model>(c: sys::fmi3Instance, state: *mut sys::fmi3FMUState) -> sys::fmi3Status {
-    with::<M>(c, Call::GetFMUState, |inst| store(state, inst.snapshot()))
+    with::<M>(c, Call::GetFMUState, |inst| store(inst, Call::GetFMUState, state, inst.snapshot()))
 }
 
 /// fmi3SetFMUState.
@@ -347,7 +366,9 @@ pub unsafe fn set_fmu_state<M: Fmi3Model>(c: sys::fmi3Instance, state: sys::fmi3
 /// # Safety
 /// As [`with`]; `*state` is NULL or a state of this FMU, not used afterwards.
 pub unsafe fn free_fmu_state<M: Fmi3Model>(c: sys::fmi3Instance, state: *mut sys::fmi3FMUState) -> sys::fmi3Status {
-    with::<M>(c, Call::FreeFMUState, |_| handle::free::<Snapshot<M>>(state).map(|()| OK))
+    with::<M>(c, Call::FreeFMUState, |inst| {
+        Ok(recognised(inst, Call::FreeFMUState, handle::free::<Snapshot<M>>(state)?))
+    })
 }
 
 /// fmi3SerializedFMUStateSize.
@@ -395,8 +416,8 @@ pub unsafe fn deserialize<M: Fmi3Model>(
     size: usize,
     state: *mut sys::fmi3FMUState,
 ) -> sys::fmi3Status {
-    with::<M>(c, Call::DeserializeFMUState, |_| {
+    with::<M>(c, Call::DeserializeFMUState, |inst| {
         let data = slice(bytes, size, "serializedState")?;
-        store(state, Snapshot::<M>::deserialize(data)?)
+        store(inst, Call::DeserializeFMUState, state, Snapshot::<M>::deserialize(data)?)
     })
 }

@@ -21,7 +21,6 @@ pub(crate) const ERROR: sys::fmi3Status = sys::fmi3Status_fmi3Error;
 /// Tags a pointer handed to the importer, so that a wrong pointer passed back is
 /// recognised (in as far as reading it is possible at all).
 pub(crate) const INSTANCE_TAG: u64 = 0x4650_4d49_4e53_5433; // "FPMINST3"
-pub(crate) const SNAPSHOT_TAG: u64 = 0x4650_4d53_4e41_5033; // "FPMSNAP3"
 /// First field of a serialized FMI 3.0 state's payload: an FMI 2.0 state of the same FMU
 /// (same GUID, same frame) is refused rather than read with the other state machine.
 const PAYLOAD_MARK: u32 = u32::from_le_bytes(*b"FMI3");
@@ -36,21 +35,17 @@ pub struct Instance<M: Fmi3Model> {
     model: M,
 }
 
-/// A saved FMU state (the `fmi3FMUState`): a deep copy of everything that evolves.
+/// A saved FMU state (the `fmi3FMUState`): a deep copy of everything that evolves. The
+/// importer gets it as a pointer that [`handle`](crate::fmi::handle) registers.
 #[derive(Clone)]
 pub struct Snapshot<M> {
-    pub(crate) tag: u64,
     state: State,
     model: M,
 }
 
-impl<M> crate::fmi::handle::Tagged for Snapshot<M> {
-    const TAG: u64 = SNAPSHOT_TAG;
+impl<M> crate::fmi::handle::Handle for Snapshot<M> {
+    const KIND: crate::fmi::handle::Kind = crate::fmi::handle::Kind::Fmi3;
     const NAME: &'static str = "FMUState";
-    const MAKER: &'static str = "this FMU's FMI 3.0 interface";
-    fn tag_mut(&mut self) -> &mut u64 {
-        &mut self.tag
-    }
 }
 
 /// What fmi3DoStep reports besides its status.

@@ -4,7 +4,7 @@
 
 use fmi_sys::fmi3 as sys;
 
-use super::{Instance, Snapshot, OK, PAYLOAD_MARK, SNAPSHOT_TAG};
+use super::{Instance, Snapshot, OK, PAYLOAD_MARK};
 use crate::fmi::logger::number;
 use crate::fmi::serialize::{self, Put, Reader};
 use crate::fmi::state_machine::Interface;
@@ -14,7 +14,7 @@ use crate::fmi3::Fmi3Model;
 impl<M: Fmi3Model> Instance<M> {
     /// fmi3GetFMUState.
     pub fn snapshot(&self) -> Snapshot<M> {
-        Snapshot { tag: SNAPSHOT_TAG, state: self.state, model: self.model.clone() }
+        Snapshot { state: self.state, model: self.model.clone() }
     }
 
     /// fmi3SetFMUState: a state of an instance of the same interface.
@@ -84,6 +84,6 @@ impl<M: Fmi3Model> Snapshot<M> {
                 model.interface().map_or("not initialized".to_string(), |i| format!("initialized for {}", i.name()));
             return Err(format!("serialized state is inconsistent: instance state {state} with a model {phase}"));
         }
-        Ok(Snapshot { tag: SNAPSHOT_TAG, state, model })
+        Ok(Snapshot { state, model })
     }
 }
