@@ -57,7 +57,7 @@ fn fmi2_fmusim_frees_with_the_state_itself() {
         assert!(text.contains("it is freed"), "{text}");
         // it was freed: now it is no live state, refused without being read
         assert_eq!(call!(fmi2SetFMUstate(inst.c, s)), ERROR);
-        assert!(inst.last_message().contains("no FMUstate this FMU made and has not freed"), "{:?}", inst.last());
+        assert!(inst.last_message().contains("freed already"), "{:?}", inst.last());
         // fmusim's `--initial-fmu-state-file`: deserialize, set, free the same way
         let (status, r) = inst.deserialize(&bytes);
         assert_eq!(status, OK);

@@ -16,11 +16,12 @@
 //!
 //! What cannot be checked: an address argument that is neither a live state nor readable
 //! memory (the standard's contract is that it is the importer's variable) is read once
-//! (eight bytes) before it is refused. A freed state whose memory a new state reuses is
-//! that new state. A state used by one thread while another frees it is the importer's
+//! (eight bytes) before it is refused; the registry remembers the last 4096 states freed,
+//! so that one of them passed again is refused without being read. A freed state whose
+//! memory a new state reuses is that new state. A state used by one thread while another frees it is the importer's
 //! race, as with any FMI object.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, VecDeque};
 use std::ffi::c_void;
 use std::sync::{Mutex, MutexGuard, PoisonError};
 
@@ -55,12 +56,37 @@ struct Entry {
     owner: usize,
 }
 
-static LIVE: Mutex<BTreeMap<usize, Entry>> = Mutex::new(BTreeMap::new());
+/// The live states, and the addresses of the last states freed (so that a state passed
+/// again after it was freed is named so, and not read as an address).
+struct Registry {
+    live: BTreeMap<usize, Entry>,
+    freed: VecDeque<usize>,
+}
+
+/// How many freed addresses the registry remembers.
+const FREED_KEPT: usize = 4096;
+
+static REGISTRY: Mutex<Registry> = Mutex::new(Registry { live: BTreeMap::new(), freed: VecDeque::new() });
 
 /// The registry (a panic while it was held cannot have left it inconsistent: every update
 /// is one map operation).
-fn live() -> MutexGuard<'static, BTreeMap<usize, Entry>> {
-    LIVE.lock().unwrap_or_else(PoisonError::into_inner)
+fn registry() -> MutexGuard<'static, Registry> {
+    REGISTRY.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+impl Registry {
+    fn insert(&mut self, p: usize, entry: Entry) {
+        self.freed.retain(|&q| q != p);
+        self.live.insert(p, entry);
+    }
+
+    fn remove(&mut self, p: usize) {
+        self.live.remove(&p);
+        if self.freed.len() == FREED_KEPT {
+            self.freed.pop_front();
+        }
+        self.freed.push_back(p);
+    }
 }
 
 /// What the registry says of a pointer.
@@ -70,25 +96,30 @@ enum Known {
     Live,
     /// A live state of the other ABI.
     Other(Kind),
+    /// A state freed (recently).
+    Freed,
     Unknown,
 }
 
 fn known<T: Handle>(p: *const c_void) -> Known {
-    match live().get(&(p as usize)) {
+    let registry = registry();
+    match registry.live.get(&(p as usize)) {
         Some(e) if e.kind == T::KIND => Known::Live,
         Some(e) => Known::Other(e.kind),
+        None if registry.freed.contains(&(p as usize)) => Known::Freed,
         None => Known::Unknown,
     }
 }
 
 /// The number of live states of `T` (for the tests).
 pub fn count<T: Handle>() -> usize {
-    live().values().filter(|e| e.kind == T::KIND).count()
+    registry().live.values().filter(|e| e.kind == T::KIND).count()
 }
 
 fn not_live<T: Handle>(p: *const c_void, why: Known) -> String {
     match why {
         Known::Other(kind) => format!("{p:?} is {}, not {}; nothing was read through it", kind.describe(), T::KIND.describe()),
+        Known::Freed => format!("{p:?} is an {} freed already; nothing was read through it", T::NAME),
         _ => format!(
             "{p:?} is no {} this FMU made and has not freed (freed already, or never made by it); nothing was read through it",
             T::NAME
@@ -133,8 +164,8 @@ unsafe fn slot<T: Handle>(p: *mut *mut c_void) -> Result<Slot<T>, String> {
     }
     match known::<T>(p as *const c_void) {
         Known::Live => return Ok(Slot::Mistaken(p as *mut T)),
-        Known::Other(kind) => return Err(not_live::<T>(p as *const c_void, Known::Other(kind))),
         Known::Unknown => {}
+        why => return Err(not_live::<T>(p as *const c_void, why)),
     }
     if !p.is_aligned() {
         return Err(format!(
@@ -167,7 +198,7 @@ pub unsafe fn store<T: Handle>(p: *mut *mut c_void, value: T, owner: usize) -> R
     match slot::<T>(p)? {
         Slot::Empty(s) => {
             let state = Box::into_raw(Box::new(value));
-            live().insert(state as usize, Entry { kind: T::KIND, owner });
+            registry().insert(state as usize, Entry { kind: T::KIND, owner });
             *s = state as *mut c_void;
             Ok(None)
         }
@@ -207,7 +238,7 @@ pub unsafe fn free<T: Handle>(p: *mut *mut c_void) -> Result<Option<String>, Str
 /// # Safety
 /// `state` is a live state of `T`.
 unsafe fn release<T: Handle>(state: *mut T) {
-    live().remove(&(state as usize));
+    registry().remove(state as usize);
     drop(Box::from_raw(state));
 }
 
@@ -215,11 +246,11 @@ unsafe fn release<T: Handle>(state: *mut T) {
 /// it free everything its functions allocated); returns how many.
 pub fn free_owned<T: Handle>(owner: usize) -> usize {
     let states: Vec<usize> = {
-        let mut live = live();
+        let mut registry = registry();
         let mine: Vec<usize> =
-            live.iter().filter(|(_, e)| e.kind == T::KIND && e.owner == owner).map(|(&p, _)| p).collect();
-        for p in &mine {
-            live.remove(p);
+            registry.live.iter().filter(|(_, e)| e.kind == T::KIND && e.owner == owner).map(|(&p, _)| p).collect();
+        for &p in &mine {
+            registry.remove(p);
         }
         mine
     };

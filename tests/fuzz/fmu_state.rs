@@ -9,6 +9,9 @@ use crate::harness::*;
 
 impl World<'_> {
     pub fn get_fmu_state(&mut self, slot: usize) {
+        if !self.snaps.is_empty() && self.rng.chance(0.05) {
+            return self.get_into_state_itself(slot);
+        }
         let in_place = !self.snaps.is_empty() && self.rng.chance(0.3);
         let null_slot = self.null(0.03);
         let idx = if in_place { self.rng.below(self.snaps.len()) } else { 0 };
@@ -25,8 +28,24 @@ impl World<'_> {
                 }
                 self.snaps[idx].shadow = shadow;
             } else {
-                self.snaps.push(Snap { ptr, shadow });
+                let owner = self.c(slot);
+                self.snaps.push(Snap { ptr, shadow, owner });
             }
+        }
+    }
+
+    /// fmi2GetFMUstate with a state itself where its address belongs: written in place,
+    /// fmi2Warning.
+    fn get_into_state_itself(&mut self, slot: usize) {
+        let idx = self.rng.below(self.snaps.len());
+        let ptr = self.snaps[idx].ptr;
+        self.record("fmi2GetFMUstate(state itself)", slot, idx as f64, 0.0, 0);
+        let status =
+            self.run(slot, F::GetFMUstate, false, |c| call!(fmi2GetFMUstate(c, ptr as *mut sys::fmi2FMUstate)));
+        match status {
+            WARNING => self.snaps[idx].shadow = self.shadow(slot).clone(),
+            ERROR if !allowed(self.interface(slot), F::GetFMUstate, self.shadow(slot).state) => {}
+            _ => self.fail(format!("fmi2GetFMUstate(c, state) returned {status}, not fmi2Warning")),
         }
     }
 
@@ -53,6 +72,11 @@ impl World<'_> {
     }
 
     pub fn free_fmu_state(&mut self, slot: usize) {
+        match self.rng.below(10) {
+            0 => return self.stale_state(slot),
+            1 if !self.snaps.is_empty() => return self.free_as_fmusim_does(slot),
+            _ => {}
+        }
         if self.snaps.is_empty() || self.rng.chance(0.1) {
             let mut p: sys::fmi2FMUstate = null_mut();
             let null_slot = self.rng.chance(0.5);
@@ -71,7 +95,45 @@ impl World<'_> {
             if !ptr.is_null() {
                 self.fail("fmi2FreeFMUstate left the pointer".into());
             }
-            self.snaps.swap_remove(idx);
+            self.stale.push(self.snaps.swap_remove(idx).ptr);
+        }
+    }
+
+    /// fmi2FreeFMUstate(c, state), fmusim 0.0.39's call: the state is freed, fmi2Warning.
+    fn free_as_fmusim_does(&mut self, slot: usize) {
+        let idx = self.rng.below(self.snaps.len());
+        let ptr = self.snaps[idx].ptr;
+        self.record("fmi2FreeFMUstate(c, state)", slot, idx as f64, 0.0, 0);
+        let status =
+            self.run(slot, F::FreeFMUstate, false, |c| call!(fmi2FreeFMUstate(c, ptr as *mut sys::fmi2FMUstate)));
+        match status {
+            WARNING => self.stale.push(self.snaps.swap_remove(idx).ptr),
+            ERROR if !allowed(self.interface(slot), F::FreeFMUstate, self.shadow(slot).state) => {}
+            _ => self.fail(format!("fmi2FreeFMUstate(c, state) returned {status}, not fmi2Warning")),
+        }
+    }
+
+    /// A freed state (or, if none, a pointer to importer memory that is no state), as a
+    /// state and as the address of one: fmi2Error, nothing read through it.
+    fn stale_state(&mut self, slot: usize) {
+        let live = |p: sys::fmi2FMUstate, snaps: &[Snap]| snaps.iter().any(|s| s.ptr == p);
+        // A new state may have been made where a freed one was: that one is live.
+        self.stale.retain(|&p| !live(p, &self.snaps));
+        let mut memory = [self.rng.next() as usize & !7 | 8, 0usize];
+        let p = match self.stale.is_empty() {
+            false => self.stale[self.rng.below(self.stale.len())],
+            true if !live(memory[0] as sys::fmi2FMUstate, &self.snaps) => memory.as_mut_ptr() as sys::fmi2FMUstate,
+            true => return,
+        };
+        let mut copy = p;
+        self.record("fmi2FreeFMUstate(stale)", slot, 0.0, 0.0, 0);
+        self.run(slot, F::FreeFMUstate, true, |c| call!(fmi2FreeFMUstate(c, &mut copy)));
+        self.record("fmi2FreeFMUstate(c, stale)", slot, 0.0, 0.0, 0);
+        self.run(slot, F::FreeFMUstate, true, |c| call!(fmi2FreeFMUstate(c, p as *mut sys::fmi2FMUstate)));
+        self.record("fmi2SetFMUstate(stale)", slot, 0.0, 0.0, 0);
+        self.run(slot, F::SetFMUstate, true, |c| call!(fmi2SetFMUstate(c, p)));
+        if copy != p {
+            self.fail("a refused fmi2FreeFMUstate changed the importer's pointer".into());
         }
     }
 
@@ -216,7 +278,8 @@ impl World<'_> {
             }
             self.snaps[idx].shadow = shadow;
         } else {
-            self.snaps.push(Snap { ptr, shadow });
+            let owner = self.c(slot);
+            self.snaps.push(Snap { ptr, shadow, owner });
         }
     }
 }

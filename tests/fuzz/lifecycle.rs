@@ -6,7 +6,7 @@ use std::ffi::{c_char, CStr, CString};
 use std::ptr::{null, null_mut};
 use std::sync::atomic::Ordering;
 
-use super::shadow::{Built, Shadow, Slot};
+use super::shadow::{Built, Shadow, Slot, Snap};
 use super::world::World;
 use crate::harness::*;
 
@@ -27,9 +27,7 @@ impl World<'_> {
     /// A new instance in `slot` (freeing the one there): of either interface, now and then
     /// with a name that looks like a format, or asked for with bad arguments.
     pub fn instantiate(&mut self, slot: usize) {
-        if let Some(old) = self.slots[slot].take() {
-            drop(old);
-        }
+        self.free_instance(slot);
         let interface = *self.rng.pick(&Interface::BOTH);
         let (inst, valid) = match self.rng.below(20) {
             0 => {
@@ -215,6 +213,17 @@ impl World<'_> {
         if statuses.iter().any(|&s| s != ERROR) {
             self.fail(format!("a foreign instance pointer was used: {statuses:?}"));
         }
+    }
+
+    /// fmi2FreeInstance of the instance in `slot` (if any), which frees the FMU states it
+    /// made: their pointers become stale.
+    pub fn free_instance(&mut self, slot: usize) {
+        let Some(old) = self.slots[slot].take() else { return };
+        let c = old.inst.c;
+        drop(old);
+        let (freed, kept) = self.snaps.drain(..).partition(|s| s.owner == c);
+        self.snaps = kept;
+        self.stale.extend(freed.iter().map(|s: &Snap| s.ptr));
     }
 
     /// Frees every FMU state and instance.

@@ -35,6 +35,7 @@ pub fn campaign(first_seed: u64, calls: u64, keep_slowest: usize, progress: &Pro
             seed,
             slots: (0..n_slots).map(|_| None).collect(),
             snaps: Vec::new(),
+            stale: Vec::new(),
             blobs: Vec::new(),
             trace: Vec::new(),
             stats: &mut stats,

@@ -115,4 +115,6 @@ pub struct Slot {
 pub struct Snap {
     pub ptr: sys::fmi2FMUstate,
     pub shadow: Shadow,
+    /// The instance that made it: fmi2FreeInstance frees it.
+    pub owner: sys::fmi2Component,
 }

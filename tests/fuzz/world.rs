@@ -26,6 +26,8 @@ pub struct World<'a> {
     pub seed: u64,
     pub slots: Vec<Option<Slot>>,
     pub snaps: Vec<Snap>,
+    /// Pointers of FMU states freed since (by the importer or with their instance).
+    pub stale: Vec<sys::fmi2FMUstate>,
     /// Serialized states made by the FMU, with what they record.
     pub blobs: Vec<(Vec<u8>, Shadow)>,
     pub trace: Vec<Trace>,
@@ -156,7 +158,7 @@ impl World<'_> {
         match self.rng.below(100) {
             0 => {
                 self.record("fmi2FreeInstance", slot, 0.0, 0.0, 0);
-                self.slots[slot] = None;
+                self.free_instance(slot);
                 self.stats.calls += 1;
             }
             1..=3 => self.transition(slot, F::EnterInitializationMode),
