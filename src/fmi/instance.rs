@@ -248,7 +248,9 @@ impl<M: FmuModel> Instance<M> {
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Result<sys::fmi2Status, String> {
         self.check_get(BaseType::Real, vrs)?;
         self.model.get_real(vrs, values)?;
-        finite::<M>("", vrs, values)?;
+        if let Err(e) = finite::<M>("", vrs, values) {
+            return self.not_finite("fmi2GetReal", e);
+        }
         self.trace(|| format!("fmi2GetReal: {}", describe::<M>(BaseType::Real, vrs, values)));
         Ok(OK)
     }
@@ -441,8 +443,23 @@ impl<M: FmuModel> Instance<M> {
             }
         }
         self.model.directional_derivative(unknowns, knowns, seed, out)?;
-        finite::<M>("the directional derivative of ", unknowns, out).map_err(|e| format!("{e} (a seed too large?)"))?;
+        if let Err(e) = finite::<M>("the directional derivative of ", unknowns, out) {
+            return self.not_finite("fmi2GetDirectionalDerivative", format!("{e} (a seed too large?)"));
+        }
         Ok(OK)
+    }
+
+    /// A value computed from the state that is not finite: in Model Exchange, where the
+    /// state is the one the importer's solver set (possibly far outside the physics),
+    /// fmi2Discard with the message, as fmi2GetDerivatives (the solver should try a smaller
+    /// step; nothing changed); elsewhere the FMU's own state gave it: fmi2Error.
+    fn not_finite(&self, call: &str, message: String) -> Result<sys::fmi2Status, String> {
+        let set_by_importer = State::EventMode.bit() | State::ContinuousTimeMode.bit();
+        if self.interface != Interface::ModelExchange || !self.state.is_in(set_by_importer) {
+            return Err(message);
+        }
+        self.logger.log(DISCARD, &format!("{call}: {message} at the state set; try a smaller step"));
+        Ok(DISCARD)
     }
 
     /// fmi2GetRealStatus: fmi2LastSuccessfulTime.

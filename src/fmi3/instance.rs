@@ -252,8 +252,25 @@ impl<M: Fmi3Model> Instance<M> {
         }
         match values.iter().position(|v| !v.is_finite()) {
             None => Ok(OK),
-            Some(k) => Err(format!("value {k} of the values asked for is {} (not finite)", values[k])),
+            Some(k) => self.not_finite(
+                "fmi3GetFloat64",
+                format!("value {k} of the values asked for is {} (not finite)", values[k]),
+            ),
         }
+    }
+
+    /// A value computed from the state that is not finite: in Model Exchange, where the
+    /// state is the one the importer's solver set (possibly far outside the physics),
+    /// fmi3Discard with the message, as fmi3GetContinuousStateDerivatives (the solver
+    /// should try a smaller step; nothing changed); elsewhere the FMU's own state gave it:
+    /// fmi3Error.
+    pub(crate) fn not_finite(&self, call: &str, message: String) -> Result<sys::fmi3Status, String> {
+        let set_by_importer = State::EventMode.bit() | State::ContinuousTimeMode.bit();
+        if self.interface != Interface::ModelExchange || !self.state.is_in(set_by_importer) {
+            return Err(message);
+        }
+        self.logger.log(DISCARD, &format!("{call}: {message} at the state set; try a smaller step"));
+        Ok(DISCARD)
     }
 
     /// fmi3SetFloat64: all values or none.

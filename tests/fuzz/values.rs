@@ -151,6 +151,14 @@ impl World<'_> {
         if status == OK && base == Base::Real && x.iter().any(|v| !v.is_finite()) {
             self.fail(format!("fmi2GetReal gave {x:?} for {vrs:?}"));
         }
+        // Values not finite at a state the importer set: fmi2Discard, never fmi2Error.
+        let importers_state = self.importers_state(slot) && self.shadow(slot).states_set;
+        if status == DISCARD && !(base == Base::Real && importers_state) {
+            self.fail(format!("fmi2GetXXX discarded in {state:?}: {}", self.last_message(slot)));
+        }
+        if status == ERROR && importers_state && self.last_message(slot).contains("not finite") {
+            self.fail(format!("values not finite at the importer's state were an error: {}", self.last_message(slot)));
+        }
         // Valid requests after initialization must be answered (where the importer has not
         // set the continuous states to values that may be far outside the physics).
         let answerable = matches!(
@@ -191,6 +199,19 @@ impl World<'_> {
         if status == OK && out.iter().any(|v| !v.is_finite()) {
             self.fail(format!("directional derivative {out:?} for seed {seed:?}"));
         }
+        if status == DISCARD && !self.importers_state(slot) {
+            self.fail(format!(
+                "a directional derivative discarded outside Model Exchange: {}",
+                self.last_message(slot)
+            ));
+        }
+    }
+
+    /// Model Exchange in Event or Continuous-Time Mode: the state is the importer's, and a
+    /// value that is not finite there is fmi2Discard.
+    fn importers_state(&mut self, slot: usize) -> bool {
+        self.interface(slot) == Interface::ModelExchange
+            && matches!(self.shadow(slot).state, St::EventMode | St::ContinuousTimeMode)
     }
 }
 

@@ -65,7 +65,7 @@ impl<M: Fmi3Model> Instance<M> {
             ));
         }
         self.model.directional_derivative(&unknowns, &knowns, seed, sensitivity)?;
-        Self::finite(sensitivity)
+        self.finite("fmi3GetDirectionalDerivative", sensitivity)
     }
 
     /// fmi3GetAdjointDerivative: `sensitivity = J^T seed`, one column `J e_j` per known.
@@ -86,13 +86,15 @@ impl<M: Fmi3Model> Instance<M> {
             self.model.directional_derivative(&unknowns, &[known], &[1.0], &mut column)?;
             *s = column.iter().zip(seed).map(|(j, v)| j * v).sum();
         }
-        Self::finite(sensitivity)
+        self.finite("fmi3GetAdjointDerivative", sensitivity)
     }
 
-    fn finite(values: &[f64]) -> Result<sys::fmi3Status, String> {
+    fn finite(&self, call: &str, values: &[f64]) -> Result<sys::fmi3Status, String> {
         match values.iter().position(|v| !v.is_finite()) {
             None => Ok(OK),
-            Some(k) => Err(format!("sensitivity[{k}] is {} (not finite; a seed too large?)", values[k])),
+            Some(k) => {
+                self.not_finite(call, format!("sensitivity[{k}] is {} (not finite; a seed too large?)", values[k]))
+            }
         }
     }
 }
