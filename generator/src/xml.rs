@@ -334,7 +334,15 @@ steps reproduces the results bit for bit.</p>
 setting them with <code>fmi2SetContinuousStates</code> and reading <code>fmi2GetDerivatives</code>;
 their nominal values come from <code>fmi2GetNominalsOfContinuousStates</code>. Inputs may be
 set in Continuous-Time Mode, tunable parameters in Event Mode. There are no event indicators:
-every non-smooth point of the physics is regularised below the tolerance.</p>
+every non-smooth point of the physics is regularised below the tolerance.
+An input (or a tunable parameter) set in Event Mode to a value other than the one it had
+before is reported by <code>fmi2NewDiscreteStates</code> (FMI 3.0: <code>fmi3UpdateDiscreteStates</code>)
+as <code>valuesOfContinuousStatesChanged = true</code>: the right-hand side jumps there, and an
+importer that restarts its integrator only when told so (a multistep solver that has already
+stepped past the event would go on with the old input until its own time is passed) restarts it.
+Where the importer's solver tries a state at which the derivatives or outputs are not finite,
+<code>fmi2GetDerivatives</code>, <code>fmi2GetReal</code> and <code>fmi2GetDirectionalDerivative</code>
+return <code>fmi2Discard</code> (try a smaller step), the state unchanged.</p>
 <p>Default experiment: {start} s to {stop} s, tolerance {tol}, step {step} s.</p>
 "#,
         name = esc(&model.name),

@@ -108,6 +108,15 @@ pub trait FmuModel: Clone + Send + 'static {
     fn nominals(&self, nominal: &mut [f64]);
     /// fmi2CompletedIntegratorStep: the importer accepted its step at the state set last.
     fn completed_integrator_step(&mut self) {}
+    /// fmi2EnterEventMode (Model Exchange): the importer's integrator stopped here, with the
+    /// inputs and parameters as they are now. Default: nothing.
+    fn enter_event_mode(&mut self) {}
+    /// fmi2NewDiscreteStates' `valuesOfContinuousStatesChanged`: whether the importer must
+    /// take the continuous states as new and restart its integrator from them. Default:
+    /// never.
+    fn continuous_states_changed(&self) -> bool {
+        false
+    }
 
     /// Real values. In initialization mode outputs and states are those of the initial
     /// state.

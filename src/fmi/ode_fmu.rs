@@ -70,6 +70,9 @@ pub struct OdeFmu<M: Exported> {
     /// The tolerance parameter was set with fmi2SetReal: it wins over
     /// fmi2SetupExperiment's tolerance, whichever comes first.
     tolerance_set: bool,
+    /// Model Exchange: the inputs and parameters at fmi2EnterEventMode, which those set in
+    /// Event Mode are compared with (not part of the serialized state).
+    event_entry: Option<(M::Inputs, M::Params)>,
 }
 
 /// The model, state and inputs at the current time.
@@ -205,6 +208,7 @@ impl<M: Exported> FmuModel for OdeFmu<M> {
             input_warning_given: false,
             warnings: Vec::new(),
             tolerance_set: false,
+            event_entry: None,
         }
     }
 
@@ -509,6 +513,19 @@ impl<M: Exported> FmuModel for OdeFmu<M> {
 
     fn completed_integrator_step(&mut self) {
         self.check_inputs();
+    }
+
+    fn enter_event_mode(&mut self) {
+        self.event_entry = Some((self.inputs, self.params.clone()));
+    }
+
+    /// An input (every one of continuous variability) or a parameter set in Event Mode to
+    /// a value other than it had at fmi2EnterEventMode: the right-hand side jumps there. An
+    /// integrator that keeps its history across the event (a multistep method that has
+    /// stepped past it, say) would go on with the old inputs until its own time is passed;
+    /// reported as new state values, every importer restarts it.
+    fn continuous_states_changed(&self) -> bool {
+        self.event_entry.as_ref().is_some_and(|(u, p)| *u != self.inputs || *p != self.params)
     }
 
     fn encode(&self, out: &mut Vec<u8>) {

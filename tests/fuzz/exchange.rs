@@ -5,12 +5,14 @@
 use super::world::World;
 use crate::harness::*;
 
-/// The event information of a model without discrete states or events: nothing pending.
-fn no_event_pending(info: &sys::fmi2EventInfo) -> bool {
+/// The event information of a model without discrete states or events: nothing pending;
+/// the continuous states' values changed (inputs set to new values in Event Mode) only if
+/// something was set since fmi2EnterEventMode.
+fn no_event_pending(info: &sys::fmi2EventInfo, set_in_event: bool) -> bool {
     info.newDiscreteStatesNeeded == 0
         && info.terminateSimulation == 0
         && info.nominalsOfContinuousStatesChanged == 0
-        && info.valuesOfContinuousStatesChanged == 0
+        && (info.valuesOfContinuousStatesChanged == 0 || (info.valuesOfContinuousStatesChanged == 1 && set_in_event))
         && info.nextEventTimeDefined == 0
 }
 
@@ -63,7 +65,11 @@ impl World<'_> {
         match status {
             ERROR if legal => self.fail(format!("a legal {} refused: {}", f.name(), self.last_message(slot))),
             ERROR => {}
-            _ => self.shadow(slot).state = if f == F::EnterEventMode { St::EventMode } else { St::ContinuousTimeMode },
+            _ if f == F::EnterEventMode => {
+                let sh = self.shadow(slot);
+                (sh.state, sh.set_in_event) = (St::EventMode, false);
+            }
+            _ => self.shadow(slot).state = St::ContinuousTimeMode,
         }
     }
 
@@ -83,7 +89,7 @@ impl World<'_> {
         let status = self.run(slot, F::NewDiscreteStates, null_info, |c| {
             call!(fmi2NewDiscreteStates(c, maybe_null_mut(null_info, &mut info)))
         });
-        if status == OK && !no_event_pending(&info) {
+        if status == OK && !no_event_pending(&info, self.shadow(slot).set_in_event) {
             self.fail(format!("fmi2NewDiscreteStates of a model without events: {info:?}"));
         }
         if status == ERROR && legal && !null_info {

@@ -20,6 +20,9 @@ pub struct Shadow {
     /// Model Exchange: the continuous states were set by the importer (with values that may
     /// be far outside the physics), or are not known to be the model's own.
     pub states_set: bool,
+    /// Model Exchange: a variable was set since fmi2EnterEventMode (without one, the
+    /// continuous states' values cannot have changed at fmi2NewDiscreteStates).
+    pub set_in_event: bool,
 }
 
 /// Whether and for which interface an instance's model is initialized.
@@ -53,6 +56,7 @@ impl Shadow {
             inputs: Some(HashMap::new()),
             built: Built::Not,
             states_set: false,
+            set_in_event: false,
         }
     }
 
@@ -66,7 +70,7 @@ impl Shadow {
             _ => Built::Unknown,
         };
         let states_set = !matches!(built, Built::Not | Built::For(Interface::CoSimulation));
-        Shadow { state, t: None, params: None, inputs: None, built, states_set }
+        Shadow { state, t: None, params: None, inputs: None, built, states_set, set_in_event: true }
     }
 
     /// The parameters and inputs set, as `name=value` (shortest round-trip form, so that a

@@ -55,6 +55,7 @@ impl World<'_> {
     /// The parameters and inputs a successful fmi2SetReal set, in the shadow.
     fn remember_reals(&mut self, slot: usize, vrs: &[u32], values: &[f64]) {
         let sh = self.shadow(slot);
+        sh.set_in_event |= !vrs.is_empty();
         for (&vr, &x) in vrs.iter().zip(values) {
             let known = match var_by_vr(Base::Real, vr).map(|v| v.causality) {
                 Some(Causality::Parameter) => sh.params.as_mut(),
@@ -86,6 +87,7 @@ impl World<'_> {
         });
         if status != ERROR {
             let sh = self.shadow(slot);
+            sh.set_in_event |= !vrs.is_empty();
             if let Some(p) = sh.params.as_mut() {
                 for (&vr, &x) in vrs.iter().zip(&values) {
                     p.insert(vr, x as f64);

@@ -17,7 +17,8 @@ use crate::fmi::state_machine::State;
 const DISCARD: sys::fmi2Status = sys::fmi2Status_fmi2Discard;
 
 /// What fmi2NewDiscreteStates and fmi2CompletedIntegratorStep report: nothing is ever
-/// pending, as the model has no discrete states and no events.
+/// pending, as the model has no discrete states and no events; the values of the
+/// continuous states count as changed where an input jumped across the event.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct EventInfo {
     /// `newDiscreteStatesNeeded`.
@@ -45,12 +46,23 @@ impl<M: FmuModel> Instance<M> {
     /// fmi2EnterEventMode.
     pub fn enter_event_mode(&mut self) -> Result<sys::fmi2Status, String> {
         self.state = State::EventMode;
+        self.model.enter_event_mode();
         Ok(OK)
     }
 
-    /// fmi2NewDiscreteStates: nothing to update.
+    /// fmi2NewDiscreteStates: nothing to update; `valuesOfContinuousStatesChanged` where an
+    /// input was set in Event Mode to a value other than the one it had before (an
+    /// importer that restarts its integrator only when told so restarts it).
     pub fn new_discrete_states(&mut self, info: &mut EventInfo) -> Result<sys::fmi2Status, String> {
-        *info = EventInfo::default();
+        *info = EventInfo { values_changed: self.model.continuous_states_changed(), ..EventInfo::default() };
+        if info.values_changed {
+            self.event(|| {
+                format!(
+                    "fmi2NewDiscreteStates: inputs changed across the event at time {} s: valuesOfContinuousStatesChanged = true (restart the integrator from the states)",
+                    number(self.model.time())
+                )
+            });
+        }
         Ok(OK)
     }
 

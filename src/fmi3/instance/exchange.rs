@@ -10,7 +10,8 @@ use crate::fmi::logger::number;
 use crate::fmi3::state_machine::State;
 use crate::fmi3::Fmi3Model;
 
-/// What fmi3UpdateDiscreteStates reports: nothing to do, as the model has no events.
+/// What fmi3UpdateDiscreteStates reports: nothing to do, as the model has no events; the
+/// values of the continuous states count as changed where an input jumped across the event.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DiscreteUpdate {
     /// `discreteStatesNeedUpdate`.
@@ -38,12 +39,24 @@ impl<M: Fmi3Model> Instance<M> {
     /// fmi3EnterEventMode.
     pub fn enter_event_mode(&mut self) -> Result<sys::fmi3Status, String> {
         self.state = State::EventMode;
+        self.model.enter_event_mode();
         Ok(OK)
     }
 
-    /// fmi3UpdateDiscreteStates: nothing to update.
+    /// fmi3UpdateDiscreteStates: nothing to update; `valuesOfContinuousStatesChanged` where
+    /// an input was set in Event Mode to a value other than the one it had before (as FMI
+    /// 2.0's fmi2NewDiscreteStates).
     pub fn update_discrete_states(&mut self, update: &mut DiscreteUpdate) -> Result<sys::fmi3Status, String> {
-        *update = DiscreteUpdate::default();
+        *update =
+            DiscreteUpdate { values_changed: self.model.continuous_states_changed(), ..DiscreteUpdate::default() };
+        if update.values_changed {
+            self.event(|| {
+                format!(
+                    "fmi3UpdateDiscreteStates: inputs changed across the event at time {} s: valuesOfContinuousStatesChanged = true (restart the integrator from the states)",
+                    number(self.model.time())
+                )
+            });
+        }
         Ok(OK)
     }
 
