@@ -485,7 +485,8 @@ unsafe fn store<M: FmuModel>(
 /// fmi2GetFMUstate.
 ///
 /// # Safety
-/// As [`with`]; `*state` is NULL or a state of this FMU.
+/// As [`with`]; `state` is a live state or the address the standard asks for (see
+/// [`handle`]: it is looked up before it is read).
 pub unsafe fn get_fmu_state<M: FmuModel>(c: sys::fmi2Component, state: *mut sys::fmi2FMUstate) -> sys::fmi2Status {
     with::<M>(c, Call::GetFMUstate, |inst| store(inst, Call::GetFMUstate, state, inst.snapshot()))
 }
@@ -493,7 +494,7 @@ pub unsafe fn get_fmu_state<M: FmuModel>(c: sys::fmi2Component, state: *mut sys:
 /// fmi2SetFMUstate.
 ///
 /// # Safety
-/// As [`with`]; `state` is a state of this FMU.
+/// As [`with`]; `state` may be anything: it is looked up in [`handle`]'s registry first.
 pub unsafe fn set_fmu_state<M: FmuModel>(c: sys::fmi2Component, state: sys::fmi2FMUstate) -> sys::fmi2Status {
     with::<M>(c, Call::SetFMUstate, |inst| inst.restore(snapshot_ref::<M>(state)?))
 }
@@ -501,7 +502,8 @@ pub unsafe fn set_fmu_state<M: FmuModel>(c: sys::fmi2Component, state: sys::fmi2
 /// fmi2FreeFMUstate.
 ///
 /// # Safety
-/// As [`with`]; `*state` is NULL or a state of this FMU, not used afterwards.
+/// As [`with`]; `state` is a live state or the address the standard asks for (see
+/// [`handle`]: it is looked up before it is read); the state is not used afterwards.
 pub unsafe fn free_fmu_state<M: FmuModel>(c: sys::fmi2Component, state: *mut sys::fmi2FMUstate) -> sys::fmi2Status {
     with::<M>(c, Call::FreeFMUstate, |inst| {
         Ok(recognised(inst, Call::FreeFMUstate, handle::free::<Snapshot<M>>(state)?))
@@ -547,7 +549,7 @@ pub unsafe fn serialize<M: FmuModel>(
 /// fmi2DeSerializeFMUstate.
 ///
 /// # Safety
-/// As [`with`]; `bytes` points to `size` bytes; `*state` is NULL or a state of this FMU.
+/// As [`with`]; `bytes` points to `size` bytes; `state` as in [`get_fmu_state`].
 pub unsafe fn deserialize<M: FmuModel>(
     c: sys::fmi2Component,
     bytes: *const sys::fmi2Byte,

@@ -260,3 +260,54 @@ pub fn free_owned<T: Handle>(owner: usize) -> usize {
     }
     states.len()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Two(u64);
+    impl Handle for Two {
+        const KIND: Kind = Kind::Fmi2;
+        const NAME: &'static str = "FMUstate";
+    }
+    struct Three(u64);
+    impl Handle for Three {
+        const KIND: Kind = Kind::Fmi3;
+        const NAME: &'static str = "FMUState";
+    }
+
+    #[test]
+    fn a_state_of_the_other_abi_is_refused_unread() {
+        let mut two: *mut c_void = std::ptr::null_mut();
+        unsafe {
+            assert_eq!(store(&mut two, Two(2), 1), Ok(None));
+            assert_eq!(state::<Two>(two).map(|s| s.0), Ok(2));
+            let e = state::<Three>(two).err().unwrap();
+            assert!(e.contains("is an FMI 2.0 fmi2FMUstate, not an FMI 3.0 fmi3FMUState"), "{e}");
+            // as the address of an FMI 3.0 state: refused, not read
+            let e = free::<Three>(two as *mut *mut c_void).unwrap_err();
+            assert!(e.contains("nothing was read through it"), "{e}");
+            let mut slot = two;
+            assert!(free::<Three>(&mut slot).is_err(), "holding an FMI 2.0 state");
+            assert_eq!(slot, two);
+            assert_eq!(free::<Two>(&mut slot), Ok(None));
+            assert!(slot.is_null());
+        }
+    }
+
+    #[test]
+    fn states_are_freed_with_their_owner_only() {
+        let (mut a, mut b, mut c) = (std::ptr::null_mut(), std::ptr::null_mut(), std::ptr::null_mut());
+        unsafe {
+            store(&mut a, Three(1), 0xA0).unwrap();
+            store(&mut b, Three(2), 0xB0).unwrap();
+            store(&mut c, Two(3), 0xA0).unwrap();
+            assert_eq!(free_owned::<Three>(0xA0), 1);
+            assert!(state::<Three>(a).err().unwrap().contains("freed already"));
+            assert_eq!(state::<Three>(b).map(|s| s.0), Ok(2));
+            assert_eq!(state::<Two>(c).map(|s| s.0), Ok(3), "of the other ABI: not this owner's");
+            assert_eq!(free::<Three>(b as *mut *mut c_void).map(|w| w.is_some()), Ok(true), "the state itself");
+            assert_eq!(free::<Two>(&mut c), Ok(None));
+        }
+    }
+}

@@ -348,7 +348,8 @@ unsafe fn store<M: Fmi3Model>(
 /// fmi3GetFMUState.
 ///
 /// # Safety
-/// As [`with`]; `*state` is NULL or a state of this FMU.
+/// As [`with`]; `state` is a live state or the address the standard asks for (see
+/// [`handle`]: it is looked up before it is read).
 pub unsafe fn get_fmu_state<M: Fmi3Model>(c: sys::fmi3Instance, state: *mut sys::fmi3FMUState) -> sys::fmi3Status {
     with::<M>(c, Call::GetFMUState, |inst| store(inst, Call::GetFMUState, state, inst.snapshot()))
 }
@@ -356,7 +357,7 @@ pub unsafe fn get_fmu_state<M: Fmi3Model>(c: sys::fmi3Instance, state: *mut sys:
 /// fmi3SetFMUState.
 ///
 /// # Safety
-/// As [`with`]; `state` is a state of this FMU.
+/// As [`with`]; `state` may be anything: it is looked up in [`handle`]'s registry first.
 pub unsafe fn set_fmu_state<M: Fmi3Model>(c: sys::fmi3Instance, state: sys::fmi3FMUState) -> sys::fmi3Status {
     with::<M>(c, Call::SetFMUState, |inst| inst.restore(snapshot_ref::<M>(state)?))
 }
@@ -364,7 +365,8 @@ pub unsafe fn set_fmu_state<M: Fmi3Model>(c: sys::fmi3Instance, state: sys::fmi3
 /// fmi3FreeFMUState.
 ///
 /// # Safety
-/// As [`with`]; `*state` is NULL or a state of this FMU, not used afterwards.
+/// As [`with`]; `state` is a live state or the address the standard asks for (see
+/// [`handle`]: it is looked up before it is read); the state is not used afterwards.
 pub unsafe fn free_fmu_state<M: Fmi3Model>(c: sys::fmi3Instance, state: *mut sys::fmi3FMUState) -> sys::fmi3Status {
     with::<M>(c, Call::FreeFMUState, |inst| {
         Ok(recognised(inst, Call::FreeFMUState, handle::free::<Snapshot<M>>(state)?))
@@ -409,7 +411,7 @@ pub unsafe fn serialize<M: Fmi3Model>(
 /// fmi3DeserializeFMUState.
 ///
 /// # Safety
-/// As [`with`]; `bytes` points to `size` bytes; `*state` is NULL or a state of this FMU.
+/// As [`with`]; `bytes` points to `size` bytes; `state` as in [`get_fmu_state`].
 pub unsafe fn deserialize<M: Fmi3Model>(
     c: sys::fmi3Instance,
     bytes: *const u8,
