@@ -86,9 +86,13 @@ fn call(inst: &Inst, rng: &mut Rng) -> (&'static str, u32, Option<At>) {
                     let mut other = null_mut();
                     assert_eq!(f::fmi3DeserializeFMUState(c, bytes.as_ptr(), size, &mut other), OK);
                     assert_eq!(f::fmi3SetFMUState(c, other), OK, "the state it was taken in");
-                    f::fmi3FreeFMUState(c, &mut other);
+                    // fmusim's call: the state itself where its address belongs
+                    assert_eq!(f::fmi3FreeFMUState(c, other as *mut sys::fmi3FMUState), WARNING);
+                    assert_eq!(f::fmi3SetFMUState(c, other), ERROR, "freed");
                 }
-                f::fmi3FreeFMUState(c, &mut state);
+                let mut copy = state;
+                assert_eq!(f::fmi3FreeFMUState(c, &mut state), OK);
+                assert_eq!(f::fmi3FreeFMUState(c, &mut copy), ERROR, "freed twice");
                 ("fmi3GetFMUState", s, None)
             }
             11 => {
