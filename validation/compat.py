@@ -1,10 +1,13 @@
 """The FMU's compatibility folder in the FMI Cross-Check layout (FMI-CROSS-CHECK-RULES.md of
 modelica/fmi-cross-check, 9.1.4-9.1.5 and Appendix B):
 
-    <out>/fmus/2.0/cs/linux64/BrakePressureServoValve-rs/<crate version>/<model>/
+    <out>/fmus/2.0/<cs|me>/linux64/BrakePressureServoValve-rs/<crate version>/<model>/
         <model>.fmu  <model>_in.csv  <model>_ref.csv  <model>_ref.opt  ReadMe.txt
 
-one <model> per experiment of the paper (validation/rig.py EXPERIMENTS) and valve. The format
+one <model> per experiment of the paper (validation/rig.py EXPERIMENTS) and valve, for
+co-simulation (cs/) and Model Exchange (me/), the same FMU in both. The layout has FMI 1.0
+and 2.0 only (fmpy's validate_vendor_repo skips any other version): the FMI 3.0 FMU has no
+place in it. The format
 has no place for parameter values (the opt file holds StartTime, StopTime, StepSize, RelTol;
 the input file only inputs), so each valve is an FMU whose default is that valve: the
 project's FMU for the TSBPSV (`valve` = 1), and for the prototype the same source built with
@@ -12,10 +15,12 @@ the prototype as the start value of `valve` (`BPSV_VALVE=prototype`, build.rs; i
 ReadMe.txt says which.
 
 The reference of each model is the FMU itself simulated by fmpy from that model's own
-_in.csv and _ref.opt (inputs linear between the samples, sampled at each communication step
-of StepSize and held over it, the FMU's default start values), so any importer reading the
-two files the same way reproduces it. StepSize is the interval at which fmpy's own
-cross-check runner samples the FMU (step_size below).
+_in.csv and _ref.opt, so any importer reading the two files the same way reproduces it: in
+co-simulation the inputs linear between the samples, sampled at each communication step of
+StepSize and held over it, the FMU's default start values; in Model Exchange fmpy's CVode
+(relative tolerance RelTol) integrating the FMU's derivatives, the inputs linear between the
+samples, a repeated time an input event, a row every StepSize. StepSize is the interval at
+which fmpy's own cross-check runner samples the FMU (step_size below).
 
     python validation/compat.py [--fmu FMU] --prototype-fmu FMU [--out DIR]     (cargo xtask compat)
 
@@ -42,7 +47,8 @@ from fmpy_inputs import input_signal, simulate_fmu_interpolated  # noqa: E402
 from rig import EXPERIMENTS, FMU, REPO, TITLES, write_csv  # noqa: E402
 
 TOOL = "BrakePressureServoValve-rs"
-PLATFORM = ("fmus", "2.0", "cs", "linux64")
+# The interfaces: the layout's folder and fmpy's fmi_type.
+INTERFACES = {"cs": "CoSimulation", "me": "ModelExchange"}
 VALVES = {1: "TSBPSV", 2: "prototype"}  # the items of `valve`: the default of each FMU
 # At most 10 columns (the rules' recommendation): time and nine outputs.
 OUTPUTS = ["p_brake", "p_port_B", "p_return", "p_relief", "p_pilot", "x_spool", "theta", "y_piston", "Q_brake"]
@@ -54,9 +60,14 @@ def crate_version() -> str:
         return tomllib.load(f)["package"]["version"]
 
 
-def tool_dir(out: str, version: str | None = None) -> str:
-    """<out>/fmus/2.0/cs/linux64/<tool>/<version>."""
-    return os.path.join(out, *PLATFORM, TOOL, version or crate_version())
+def tool_dir(out: str, interface: str = "cs", version: str | None = None) -> str:
+    """<out>/fmus/2.0/<interface>/linux64/<tool>/<version>."""
+    return os.path.join(out, "fmus", "2.0", interface, "linux64", TOOL, version or crate_version())
+
+
+def interface_of(model_dir: str) -> str:
+    """"cs" or "me": the layout's folder the model is in (six levels up)."""
+    return os.path.normpath(model_dir).split(os.sep)[-5]
 
 
 def model_name(valve: int, experiment: str) -> str:
@@ -70,14 +81,17 @@ def default_valve(fmu: str) -> int:
 
 
 def resimulate(fmu: str, model_dir: str, outputs: Sequence[str] = OUTPUTS) -> np.ndarray:
-    """The FMU simulated by fmpy from the model folder's _in.csv and _ref.opt: start and
-    stop time, communication step and output interval StepSize, tolerance RelTol."""
+    """The FMU simulated by fmpy from the model folder's _in.csv and _ref.opt, through the
+    folder's interface: start and stop time, output interval (and in co-simulation the
+    communication step) StepSize, tolerance RelTol (in Model Exchange CVode's)."""
     name = os.path.basename(model_dir)
     opt = read_ref_opt_file(os.path.join(model_dir, f"{name}_ref.opt"))
     inputs = read_cross_check_csv(os.path.join(model_dir, f"{name}_in.csv"))
-    return fmpy.simulate_fmu(fmu, input=inputs, output=list(outputs), start_time=opt["StartTime"],
-                             stop_time=opt["StopTime"], output_interval=opt["StepSize"],
-                             relative_tolerance=opt["RelTol"])
+    fmi_type = INTERFACES[interface_of(model_dir)]
+    solver = {"solver": "CVode"} if fmi_type == "ModelExchange" else {}
+    return fmpy.simulate_fmu(fmu, fmi_type=fmi_type, input=inputs, output=list(outputs),
+                             start_time=opt["StartTime"], stop_time=opt["StopTime"],
+                             output_interval=opt["StepSize"], relative_tolerance=opt["RelTol"], **solver)
 
 
 def step_size(fmu: str, stop: float) -> float:
@@ -98,8 +112,8 @@ def write_opt(path: str, stop: float, step: float) -> None:
 
 
 def write_model(fmu: str, tool: str, experiment: str) -> str:
-    """One model folder: FMU, input, options, reference (every communication point),
-    ReadMe.txt."""
+    """One model folder under `tool` (of cs/ or me/): FMU, input, options, reference (every
+    communication point, or every StepSize), ReadMe.txt."""
     valve = default_valve(fmu)
     name = model_name(valve, experiment)
     folder = os.path.join(tool, name)
@@ -113,7 +127,10 @@ def write_model(fmu: str, tool: str, experiment: str) -> str:
     result = resimulate(fmu, folder)
     write_csv(os.path.join(folder, f"{name}_ref.csv"), ["time"] + OUTPUTS, result, digits=12)
     with open(os.path.join(folder, "ReadMe.txt"), "w") as f:
-        f.write(readme(name, valve, experiment, step, staircase_difference(fmu, experiment, result, step)))
+        if interface_of(folder) == "me":
+            f.write(readme_me(name, valve, experiment, step))
+        else:
+            f.write(readme(name, valve, experiment, step, staircase_difference(fmu, experiment, result, step)))
     return folder
 
 
@@ -145,15 +162,17 @@ def interpolation_note(difference: dict[str, float]) -> str:
     smooth ramp."""
 
 
-def readme(name: str, valve: int, experiment: str, step: float, difference: dict[str, float]) -> str:
+def common_paragraphs(name: str, valve: int, experiment: str, interface: str) -> tuple[str, str, str]:
+    """What the ReadMe.txt of both interfaces says: who exported the FMU, the experiment,
+    the parameters."""
     points, stop = EXPERIMENTS[experiment]
     corners = ", ".join(f"({t:g} s, {1e3 * i:g} mA)" for t, i in points)
-    title = f"{name}: {TITLES[experiment]} of the {VALVES[valve]} valve"
-    return title + "\n" + "=" * len(title) + "\n\n" + paragraphs(
-        f"""Exported by {TOOL} {crate_version()}, the reference FMU (FMI 2.0 co-simulation,
+    return (
+        f"""Exported by {TOOL} {crate_version()}, the reference FMU (FMI 2.0 {interface},
         linux64) of the two-stage jet-pipe brake pressure servo valve of Zhang et al.,
         Processes 2021, 9, 979. {name}.fmu is {fmu_origin(valve)}, byte for byte, under this
-        model's name; its modelIdentifier is BrakePressureServoValve.""",
+        model's name; its modelIdentifier is BrakePressureServoValve. It provides
+        co-simulation and Model Exchange; this folder is for {interface}.""",
         f"""Experiment: supply 15 MPa (p_supply), no load (F_load = 0), the current (A) through
         the corners {corners}, linear between them, a repeated time being a step; 0 to
         {stop:g} s. The FMU starts in the equilibrium of its start inputs.""",
@@ -162,6 +181,35 @@ def readme(name: str, valve: int, experiment: str, step: float, difference: dict
         start value. The cross-check format has no place for parameter values (_ref.opt
         holds StartTime, StopTime, StepSize and RelTol, _in.csv only inputs), so each valve
         has its own FMU whose default it is.""",
+    )
+
+
+def title_of(name: str, valve: int, experiment: str) -> str:
+    title = f"{name}: {TITLES[experiment]} of the {VALVES[valve]} valve"
+    return title + "\n" + "=" * len(title) + "\n\n"
+
+
+def readme_me(name: str, valve: int, experiment: str, step: float) -> str:
+    return title_of(name, valve, experiment) + paragraphs(
+        *common_paragraphs(name, valve, experiment, "Model Exchange"),
+        f"""Reference ({name}_ref.csv): computed with FMPy {fmpy.__version__} (simulate_fmu,
+        fmi_type ModelExchange, solver CVode: BDF, relative tolerance RelTol = {REL_TOL:g},
+        absolute tolerances RelTol times the nominal values of the continuous states) from
+        {name}_in.csv and {name}_ref.opt alone: the inputs linear between the samples, each
+        repeated time an input event (Event Mode, the new inputs, CVode restarted), a row
+        every StepSize = {1e3 * step:g} ms. The FMU has 76 continuous states and no event
+        indicators; an input set in Event Mode to a new value is reported by
+        fmi2NewDiscreteStates as valuesOfContinuousStatesChanged, so importers that restart
+        their integrator only when told so restart it at the steps. The inputs being
+        continuous between the samples, the ramp's result is the response to the smooth
+        ramp, not to the staircase of the co-simulation folder's reference.""",
+        """Produced by `cargo xtask compat` (validation/compat.py) in the project's
+        repository and checked with `python -m fmpy.cross_check.validate_vendor_repo`.""")
+
+
+def readme(name: str, valve: int, experiment: str, step: float, difference: dict[str, float]) -> str:
+    return title_of(name, valve, experiment) + paragraphs(
+        *common_paragraphs(name, valve, experiment, "co-simulation"),
         f"""Reference ({name}_ref.csv): computed with FMPy {fmpy.__version__} (simulate_fmu)
         from {name}_in.csv and {name}_ref.opt alone: communication step and output interval
         StepSize = {1e3 * step:g} ms, each input interpolated linearly at the start of a communication
@@ -183,16 +231,21 @@ def fmu_origin(valve: int) -> str:
             "of `valve` (BPSV_VALVE=prototype, target/fmu/prototype/; its own GUID)")
 
 
-def produce(fmus: list[str], out: str) -> list[str]:
+def produce(fmus: list[str], out: str, me_experiments: Sequence[str] = tuple(EXPERIMENTS)) -> list[str]:
     """The compatibility folder under `out` for every experiment of every FMU in `fmus` (one
-    per valve, each with that valve as its default); returns the model folders."""
+    per valve, each with that valve as its default), in co-simulation and, for
+    `me_experiments` (all but in the tests: 4 to 7 s of CVode each), Model Exchange;
+    returns the model folders."""
     valves = [default_valve(f) for f in fmus]
     if len(set(valves)) != len(valves):
         raise ValueError(f"two FMUs with the same default valve: {fmus}")
-    tool = tool_dir(out)
-    shutil.rmtree(tool, ignore_errors=True)
-    os.makedirs(tool)
-    return [write_model(fmu, tool, experiment) for fmu in fmus for experiment in EXPERIMENTS]
+    models = []
+    for interface, experiments in (("cs", tuple(EXPERIMENTS)), ("me", me_experiments)):
+        tool = tool_dir(out, interface)
+        shutil.rmtree(tool, ignore_errors=True)
+        os.makedirs(tool)
+        models += [write_model(fmu, tool, experiment) for fmu in fmus for experiment in experiments]
+    return models
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,8 +1,10 @@
 """The compatibility folder in the FMI Cross-Check layout (validation/compat.py, `cargo xtask
-compat`): fmpy's checker of vendor repositories finds no problem in it, and fmpy,
-simulating each FMU from nothing but its folder's _in.csv and _ref.opt, reproduces its
-_ref.csv. Also the way fmpy's own cross-check runner simulates it (which ignores StepSize
-for co-simulation and picks its own output interval) passes the cross-check comparison.
+compat`), co-simulation (cs/) and Model Exchange (me/): fmpy's checker of vendor
+repositories finds no problem in it, and fmpy, simulating each FMU from nothing but its
+folder's _in.csv and _ref.opt, reproduces its _ref.csv. Also the way fmpy's own cross-check
+runner simulates it (which ignores StepSize for co-simulation and picks its own output
+interval) passes the cross-check comparison, and the Model Exchange references of the steps
+pass it against the co-simulation ones.
 """
 
 import os
@@ -28,6 +30,9 @@ FMU = os.environ.get("BPSV_FMU", os.path.join(REPO, "target", "fmu", "BrakePress
 PROTOTYPE_FMU = os.environ.get("BPSV_FMU_PROTOTYPE",
                                os.path.join(REPO, "target", "fmu", "prototype", "BrakePressureServoValve.fmu"))
 FMUS = {"TSBPSV": FMU, "prototype": PROTOTYPE_FMU}
+# Model Exchange's folders in the tests (`cargo xtask compat` writes every experiment): the
+# 40 mA step (CVode takes 4 s of the 3 s step, 7 s of the 5 s ramp).
+ME_EXPERIMENTS = ("step_40mA",)
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +40,7 @@ def folder(tmp_path_factory):
     for f in FMUS.values():
         assert os.path.isfile(f), f"{f} is missing: build both with `cargo xtask compat` (or `cargo xtask test`)"
     out = tmp_path_factory.mktemp("compat")
-    models = compat.produce(list(FMUS.values()), str(out))
+    models = compat.produce(list(FMUS.values()), str(out), ME_EXPERIMENTS)
     return out, models
 
 
@@ -61,10 +66,19 @@ def files(model_dir: str) -> dict[str, str]:
     return {k: os.path.join(model_dir, name + k) for k in (".fmu", "_in.csv", "_ref.csv", "_ref.opt")}
 
 
+def in_interface(models: list[str], interface: str) -> list[str]:
+    return [m for m in models if compat.interface_of(m) == interface]
+
+
 def test_layout(folder):
     out, models = folder
-    tool = os.path.join(out, "fmus", "2.0", "cs", "linux64", "BrakePressureServoValve-rs", compat.crate_version())
-    assert sorted(os.listdir(tool)) == sorted(f"{v}_{e}" for v in FMUS for e in EXPERIMENTS)
+    assert sorted(os.listdir(os.path.join(out, "fmus", "2.0"))) == ["cs", "me"]
+    for interface in ("cs", "me"):
+        tool = os.path.join(out, "fmus", "2.0", interface, "linux64", "BrakePressureServoValve-rs",
+                            compat.crate_version())
+        experiments = EXPERIMENTS if interface == "cs" else ME_EXPERIMENTS
+        assert sorted(os.listdir(tool)) == sorted(f"{v}_{e}" for v in FMUS for e in experiments)
+        assert len(in_interface(models, interface)) == len(FMUS) * len(experiments)
     for m in models:
         name = os.path.basename(m)
         assert sorted(os.listdir(m)) == sorted(["ReadMe.txt"] + [name + k for k in files(m)])
@@ -75,7 +89,7 @@ def test_layout(folder):
 def test_validate_vendor_repo_finds_no_problem(folder):
     out, _ = folder
     fmus, results, problems = validate_repo(str(out))
-    assert (fmus, results, problems) == (len(FMUS) * len(EXPERIMENTS), 0, [])
+    assert (fmus, results, problems) == (len(FMUS) * (len(EXPERIMENTS) + len(ME_EXPERIMENTS)), 0, [])
     run = subprocess.run([sys.executable, "-m", "fmpy.cross_check.validate_vendor_repo", str(out)],
                          capture_output=True, text=True)
     assert run.returncode == 0 and "0 problems found" in run.stdout, run.stdout + run.stderr
@@ -109,16 +123,20 @@ def test_csv_and_opt_follow_the_rules(folder):
 
 def test_fmpy_reproduces_each_reference_from_its_files(folder):
     """simulate_fmu from the folder's _in.csv and _ref.opt (StepSize as communication step,
-    RelTol as tolerance), compared with _ref.csv at its rows: within 1e-6 of each
-    variable's range."""
+    RelTol as tolerance; in me/ CVode's), compared with _ref.csv at its rows: within 1e-6 of
+    each variable's range. Of Model Exchange (4 s of CVode per run) the TSBPSV's."""
     _, models = folder
-    for m in models:
+    me = [m for m in in_interface(models, "me") if os.path.basename(m).startswith("TSBPSV_")]
+    assert len(me) == len(ME_EXPERIMENTS)
+    for m in in_interface(models, "cs") + me:
         f = files(m)
         opt = read_ref_opt_file(f["_ref.opt"])
         ref = read_csv(f["_ref.csv"])
         names = ref.dtype.names[1:]
+        me = {"fmi_type": "ModelExchange", "solver": "CVode"} if compat.interface_of(m) == "me" else {}
         r = simulate_fmu(f[".fmu"], input=read_csv(f["_in.csv"]), output=list(names), start_time=opt["StartTime"],
-                         stop_time=opt["StopTime"], output_interval=opt["StepSize"], relative_tolerance=opt["RelTol"])
+                         stop_time=opt["StopTime"], output_interval=opt["StepSize"], relative_tolerance=opt["RelTol"],
+                         **me)
         idx = np.searchsorted(r["time"], ref["time"] - 1e-9)
         assert np.allclose(r["time"][idx], ref["time"], rtol=0, atol=1e-9)
         for n in names:
@@ -129,12 +147,28 @@ def test_fmpy_reproduces_each_reference_from_its_files(folder):
 def test_fmpy_cross_check_runner_passes(folder):
     """The simulation of `python -m fmpy.cross_check --simulate` (simulate_fmu with
     step_size, no output_interval: 4 ms over the steps, 8 ms over the ramp) lies within
-    the cross-check's epsilon band of every reference."""
+    the cross-check's epsilon band of every co-simulation reference. (For an FMU with both
+    interfaces that runner simulates co-simulation, in me/ too.)"""
     _, models = folder
-    for m in models:
+    for m in in_interface(models, "cs"):
         f = files(m)
         opt = read_ref_opt_file(f["_ref.opt"])
         ref = read_checked_csv(f["_ref.csv"])
         r = simulate_fmu(f[".fmu"], validate=False, step_size=opt["StepSize"], stop_time=opt["StopTime"],
                          input=read_csv(f["_in.csv"]), output=list(ref.dtype.names[1:]))
         assert validate_result(result=r, reference=ref, t_start=opt["StartTime"], t_stop=opt["StopTime"]) is None, m
+
+
+def test_model_exchange_references_pass_against_the_co_simulation_ones(folder):
+    """The cross-check comparison of each step's Model Exchange reference (fmpy's CVode)
+    with its co-simulation reference (the FMU's Radau IIA): passed. (The ramp's are
+    different experiments: the co-simulation's inputs are held over each step, a staircase.)"""
+    _, models = folder
+    steps = [m for m in in_interface(models, "me") if "_step_" in m]
+    assert len(steps) == len(FMUS) * len(ME_EXPERIMENTS)
+    for m in steps:
+        cs = m.replace(os.sep + "me" + os.sep, os.sep + "cs" + os.sep)
+        opt = read_ref_opt_file(files(m)["_ref.opt"])
+        me_ref, cs_ref = read_checked_csv(files(m)["_ref.csv"]), read_checked_csv(files(cs)["_ref.csv"])
+        problem = validate_result(result=me_ref, reference=cs_ref, t_start=opt["StartTime"], t_stop=opt["StopTime"])
+        assert problem is None, (m, problem)

@@ -139,7 +139,8 @@ def assert_under_way(r, cs) -> None:
     assert rise(cs, "theta") > 4e-3 and rise(cs, "x_spool") > 2e-4 and rise(cs, "p_brake", 0.205) > 1e6
     for name, t in (("theta", CHECK), ("x_spool", CHECK), ("p_brake", 0.205)):
         assert abs(rise(r, name, t) - rise(cs, name, t)) <= 0.01 * rise(cs, name, t), (name, rise(r, name, t))
-    assert np.max(np.abs(np.interp(cs["time"], r["time"], r["p_brake"]) - cs["p_brake"])) <= 5e-3 * np.ptp(cs["p_brake"])
+    deviation = np.max(np.abs(np.interp(cs["time"], r["time"], r["p_brake"]) - cs["p_brake"]))
+    assert deviation <= 5e-3 * np.ptp(cs["p_brake"]), deviation
 
 
 @pytest.mark.parametrize("version", ["2.0", "3.0"])

@@ -22,9 +22,9 @@
 //! - `cargo xtask compat`: builds the FMU and the same source with the prototype as its
 //!   default valve (`BPSV_VALVE=prototype`, `target/fmu/prototype/`), writes the
 //!   compatibility folder in the FMI Cross-Check layout,
-//!   `target/compat/fmus/2.0/cs/linux64/BrakePressureServoValve-rs/<crate version>/<model>/`
+//!   `target/compat/fmus/2.0/<cs|me>/linux64/BrakePressureServoValve-rs/<crate version>/<model>/`
 //!   (`validation/compat.py`: FMU, `_in.csv`, `_ref.csv`, `_ref.opt` and `ReadMe.txt` per
-//!   experiment of the paper and valve), and checks it with fmpy's
+//!   experiment of the paper, valve and interface), and checks it with fmpy's
 //!   `validate_vendor_repo`; fails if it finds a problem.
 //! - `cargo xtask venv`: only the Python environment.
 //!
