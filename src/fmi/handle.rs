@@ -21,7 +21,7 @@
 //! memory a new state reuses is that new state. A state used by one thread while another frees it is the importer's
 //! race, as with any FMI object.
 
-use std::collections::{BTreeMap, VecDeque};
+use std::collections::BTreeMap;
 use std::ffi::c_void;
 use std::sync::{Mutex, MutexGuard, PoisonError};
 
@@ -57,16 +57,19 @@ struct Entry {
 }
 
 /// The live states, and the addresses of the last states freed (so that a state passed
-/// again after it was freed is named so, and not read as an address).
+/// again after it was freed is named so, and not read as an address). It holds heap memory
+/// only while states are live: the freed addresses are a ring in static memory.
 struct Registry {
     live: BTreeMap<usize, Entry>,
-    freed: VecDeque<usize>,
+    freed: [usize; FREED_KEPT],
+    /// Where the next freed address goes in `freed`.
+    next: usize,
 }
 
 /// How many freed addresses the registry remembers.
 const FREED_KEPT: usize = 4096;
 
-static REGISTRY: Mutex<Registry> = Mutex::new(Registry { live: BTreeMap::new(), freed: VecDeque::new() });
+static REGISTRY: Mutex<Registry> = Mutex::new(Registry { live: BTreeMap::new(), freed: [0; FREED_KEPT], next: 0 });
 
 /// The registry (a panic while it was held cannot have left it inconsistent: every update
 /// is one map operation).
@@ -76,16 +79,18 @@ fn registry() -> MutexGuard<'static, Registry> {
 
 impl Registry {
     fn insert(&mut self, p: usize, entry: Entry) {
-        self.freed.retain(|&q| q != p);
+        self.freed.iter_mut().filter(|q| **q == p).for_each(|q| *q = 0);
         self.live.insert(p, entry);
     }
 
     fn remove(&mut self, p: usize) {
         self.live.remove(&p);
-        if self.freed.len() == FREED_KEPT {
-            self.freed.pop_front();
+        if self.live.is_empty() {
+            // An empty map may keep its last node: nothing stays on the heap.
+            self.live = BTreeMap::new();
         }
-        self.freed.push_back(p);
+        self.freed[self.next] = p;
+        self.next = (self.next + 1) % FREED_KEPT;
     }
 }
 

@@ -73,7 +73,7 @@ impl World<'_> {
         }
     }
 
-    /// fmi2NewDiscreteStates: nothing is ever pending.
+    /// fmi2NewDiscreteStates: nothing is ever pending; new state values only after a set.
     fn new_discrete_states(&mut self, slot: usize) {
         let null_info = self.null(0.05);
         self.record("fmi2NewDiscreteStates", slot, 0.0, 0.0, null_info as usize);

@@ -1,7 +1,8 @@
 //! Model Exchange (FMI 3.0 section 3): the instance in Event Mode and Continuous-Time
 //! Mode, the importer's solver reading derivatives at the states it sets. The model has no
 //! event indicators, no time events and no discrete states (its non-smooth points are
-//! regularised below the tolerance, validation/MODEL.md): nothing is ever pending.
+//! regularised below the tolerance, validation/MODEL.md): nothing is ever pending; an input
+//! that jumps across an event is reported as new values of the continuous states.
 
 use fmi_sys::fmi3 as sys;
 
