@@ -21,7 +21,6 @@ pub(crate) const ERROR: sys::fmi3Status = sys::fmi3Status_fmi3Error;
 /// Tags a pointer handed to the importer, so that a wrong pointer passed back is
 /// recognised (in as far as reading it is possible at all).
 pub(crate) const INSTANCE_TAG: u64 = 0x4650_4d49_4e53_5433; // "FPMINST3"
-pub(crate) const SNAPSHOT_TAG: u64 = 0x4650_4d53_4e41_5033; // "FPMSNAP3"
 /// First field of a serialized FMI 3.0 state's payload: an FMI 2.0 state of the same FMU
 /// (same GUID, same frame) is refused rather than read with the other state machine.
 const PAYLOAD_MARK: u32 = u32::from_le_bytes(*b"FMI3");
@@ -36,21 +35,17 @@ pub struct Instance<M: Fmi3Model> {
     model: M,
 }
 
-/// A saved FMU state (the `fmi3FMUState`): a deep copy of everything that evolves.
+/// A saved FMU state (the `fmi3FMUState`): a deep copy of everything that evolves. The
+/// importer gets it as a pointer that [`handle`](crate::fmi::handle) registers.
 #[derive(Clone)]
 pub struct Snapshot<M> {
-    pub(crate) tag: u64,
     state: State,
     model: M,
 }
 
-impl<M> crate::fmi::handle::Tagged for Snapshot<M> {
-    const TAG: u64 = SNAPSHOT_TAG;
+impl<M> crate::fmi::handle::Handle for Snapshot<M> {
+    const KIND: crate::fmi::handle::Kind = crate::fmi::handle::Kind::Fmi3;
     const NAME: &'static str = "FMUState";
-    const MAKER: &'static str = "this FMU's FMI 3.0 interface";
-    fn tag_mut(&mut self) -> &mut u64 {
-        &mut self.tag
-    }
 }
 
 /// What fmi3DoStep reports besides its status.
@@ -258,8 +253,25 @@ impl<M: Fmi3Model> Instance<M> {
         }
         match values.iter().position(|v| !v.is_finite()) {
             None => Ok(OK),
-            Some(k) => Err(format!("value {k} of the values asked for is {} (not finite)", values[k])),
+            Some(k) => self.not_finite(
+                "fmi3GetFloat64",
+                format!("value {k} of the values asked for is {} (not finite)", values[k]),
+            ),
         }
+    }
+
+    /// A value computed from the state that is not finite: in Model Exchange, where the
+    /// state is the one the importer's solver set (possibly far outside the physics),
+    /// fmi3Discard with the message, as fmi3GetContinuousStateDerivatives (the solver
+    /// should try a smaller step; nothing changed); elsewhere the FMU's own state gave it:
+    /// fmi3Error.
+    pub(crate) fn not_finite(&self, call: &str, message: String) -> Result<sys::fmi3Status, String> {
+        let set_by_importer = State::EventMode.bit() | State::ContinuousTimeMode.bit();
+        if self.interface != Interface::ModelExchange || !self.state.is_in(set_by_importer) {
+            return Err(message);
+        }
+        self.logger.log(DISCARD, &format!("{call}: {message} at the state set; try a smaller step"));
+        Ok(DISCARD)
     }
 
     /// fmi3SetFloat64: all values or none.
