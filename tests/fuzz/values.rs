@@ -55,6 +55,7 @@ impl World<'_> {
     /// The parameters and inputs a successful fmi2SetReal set, in the shadow.
     fn remember_reals(&mut self, slot: usize, vrs: &[u32], values: &[f64]) {
         let sh = self.shadow(slot);
+        sh.set_in_event |= !vrs.is_empty();
         for (&vr, &x) in vrs.iter().zip(values) {
             let known = match var_by_vr(Base::Real, vr).map(|v| v.causality) {
                 Some(Causality::Parameter) => sh.params.as_mut(),
@@ -86,6 +87,7 @@ impl World<'_> {
         });
         if status != ERROR {
             let sh = self.shadow(slot);
+            sh.set_in_event |= !vrs.is_empty();
             if let Some(p) = sh.params.as_mut() {
                 for (&vr, &x) in vrs.iter().zip(&values) {
                     p.insert(vr, x as f64);
@@ -151,6 +153,14 @@ impl World<'_> {
         if status == OK && base == Base::Real && x.iter().any(|v| !v.is_finite()) {
             self.fail(format!("fmi2GetReal gave {x:?} for {vrs:?}"));
         }
+        // Values not finite at a state the importer set: fmi2Discard, never fmi2Error.
+        let importers_state = self.importers_state(slot) && self.shadow(slot).states_set;
+        if status == DISCARD && !(base == Base::Real && importers_state) {
+            self.fail(format!("fmi2GetXXX discarded in {state:?}: {}", self.last_message(slot)));
+        }
+        if status == ERROR && importers_state && self.last_message(slot).contains("not finite") {
+            self.fail(format!("values not finite at the importer's state were an error: {}", self.last_message(slot)));
+        }
         // Valid requests after initialization must be answered (where the importer has not
         // set the continuous states to values that may be far outside the physics).
         let answerable = matches!(
@@ -191,6 +201,19 @@ impl World<'_> {
         if status == OK && out.iter().any(|v| !v.is_finite()) {
             self.fail(format!("directional derivative {out:?} for seed {seed:?}"));
         }
+        if status == DISCARD && !self.importers_state(slot) {
+            self.fail(format!(
+                "a directional derivative discarded outside Model Exchange: {}",
+                self.last_message(slot)
+            ));
+        }
+    }
+
+    /// Model Exchange in Event or Continuous-Time Mode: the state is the importer's, and a
+    /// value that is not finite there is fmi2Discard.
+    fn importers_state(&mut self, slot: usize) -> bool {
+        self.interface(slot) == Interface::ModelExchange
+            && matches!(self.shadow(slot).state, St::EventMode | St::ContinuousTimeMode)
     }
 }
 
