@@ -95,7 +95,8 @@ def test_model_description(md):
     assert units["Pa"].baseUnit.kg == 1 and units["Pa"].baseUnit.m == -1 and units["Pa"].baseUnit.s == -2
     names = [v.name for v in md.modelVariables]
     assert len(names) == len(set(names))
-    assert {v.name for v in md.modelVariables if v.causality == "input"} == {"current", "p_supply", "F_load", "brake_port.p", "brake_port.q"}
+    inputs = {v.name for v in md.modelVariables if v.causality == "input"}
+    assert inputs == {"current", "p_supply", "F_load", "brake_port.p", "brake_port.q"}
 
 
 @pytest.mark.parametrize("valve", [1, 2])
