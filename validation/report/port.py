@@ -102,6 +102,7 @@ def section(rows: list[dict[str, Any]], runs: list[dict[str, Any]], at_rest: dic
                          f"({(r['rise_port'] / r['rise_rig'] - 1) * 100:+.1f} %) |")
         else:
             ramps.append(f"| {ms} | {r['top']:.1e} | {r['end']:.1e} | {r['largest'] * 100:.3f} % |")
+    verdict = limits_verdict(rows)
     worst_os = max(abs(r["os_port"] - r["os_rig"]) for r in rows if "os_rig" in r) * 100
     worst_rise = max(abs(r["rise_port"] / r["rise_rig"] - 1) for r in rows if "rise_rig" in r) * 100
     delay, zc = at_rest["brake_port.T"] * 1e3, at_rest["brake_port.Zc"] / 1e10
@@ -124,7 +125,7 @@ communication point; the paper's steps at {T_STEP} s (run to {STEP_RUN:g} s) and
 
 {chr(10).join(ramps)}
 
-The steady pressures are the same static balance. The overshoot differs by at most
+{verdict} The steady pressures are the same static balance. The overshoot differs by at most
 {worst_os:.2f} point and the rise time by at most {worst_rise:.1f} % (issue 20 asks for 1 point and
 10 %): the brake holds the wave over the communication step, a delay of up to h on top of
 the line's, so the overshoot's difference grows with h; what is left at 0.25 ms, and most
@@ -141,6 +142,24 @@ volume balance is the brake's own (∫q dt less its leakage against its stored v
 "sampled ∫q" is the trapezoidal integral of the exchanged samples of q, which the valve's
 interpolation delivers, against the brake's ∫q, over the gross volume that crossed the port.
 """
+
+
+def limits_verdict(rows: list[dict[str, Any]]) -> str:
+    """Which runs are outside issue 20's limits: steady value 0.5 %, overshoot 1 point, rise
+    time 10 %, and (for the ramp) 0.5 % of its span anywhere."""
+    outside = []
+    for r in rows:
+        ms = f"{r['h'] * 1e3:g} ms"
+        if "os_rig" in r:
+            if (abs(r["steady"]) > 5e-3 or abs(r["os_port"] - r["os_rig"]) > 1e-2
+                    or abs(r["rise_port"] / r["rise_rig"] - 1) > 0.1):
+                outside.append(f"{TITLES[r['name']]} at {ms}")
+        elif r["largest"] > 5e-3 or max(abs(r["top"]), abs(r["end"])) > 5e-3:
+            outside.append(f"{TITLES[r['name']]} at {ms}")
+    if not outside:
+        return "Every run is within issue 20's limits (steady 0.5 %, overshoot 1 point, rise time 10 %)."
+    return (f"**Outside issue 20's limits** (steady 0.5 %, overshoot 1 point, rise time 10 %, the ramp 0.5 % of "
+            f"its span): {', '.join(outside)}.")
 
 
 def rollout_table(runs: list[dict[str, Any]]) -> str:
