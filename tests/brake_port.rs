@@ -9,6 +9,8 @@ mod common;
 #[macro_use]
 mod harness;
 
+use brake_pressure_servo_valve::interface::Parameters;
+use brake_pressure_servo_valve::model::actuator::PortActuator;
 use harness::*;
 
 const RHO: f64 = 850.0;
@@ -25,47 +27,15 @@ fn instance(load: i32) -> Inst {
     inst
 }
 
-/// The rig's actuator as a brake on the far side of the port (Table 1 and 3: piston Ag,
-/// mass Mg, load spring Kg, damping Bg + B_seal, chamber Vgb less the line, leakage Cb),
-/// integrated with explicit sub-steps: `q = (c − p)/Zc`.
-struct ActuatorBrake {
-    zc: f64,
-    p: f64,
-    y: f64,
-    v: f64,
-    q: f64,
-}
-
-impl ActuatorBrake {
-    const AG: f64 = 6.15e-4;
-    const MG: f64 = 13.1;
-    const KG: f64 = 1e6;
-    const B: f64 = 50.0 + 3000.0;
-    const CB: f64 = 2.38e-13;
-
-    fn new(zc: f64, p0: f64) -> Self {
-        ActuatorBrake { zc, p: p0, y: (Self::AG * p0 / Self::KG).max(0.0), v: 0.0, q: 0.0 }
-    }
-
-    fn step(&mut self, c: f64, h: f64) {
-        let volume = 2e-4 - std::f64::consts::FRAC_PI_4 * D * D * L;
-        let n = 20;
-        let dt = h / n as f64;
-        for _ in 0..n {
-            let q = (c - self.p) / self.zc;
-            let a = (Self::AG * self.p - Self::B * self.v - Self::KG * self.y) / Self::MG;
-            self.v += a * dt;
-            self.y += self.v * dt;
-            self.p += 1.7e9 / volume * (q - Self::AG * self.v - Self::CB * self.p) * dt;
-        }
-        self.q = (c - self.p) / self.zc;
-    }
+/// The rig's actuator on the far side of the port, at rest at the wave after initialization.
+fn actuator_brake(inst: &Inst) -> PortActuator {
+    PortActuator::new(&Parameters::default(), inst.get("brake_port.Zc"), inst.get("brake_port.c"))
 }
 
 /// The 40 mA step at `t_step` for `n` steps of `h` with the actuator brake on the port:
 /// the brake's pressure after each step.
 fn port_step(inst: &Inst, h: f64, n: usize, t_step: f64) -> Vec<f64> {
-    let mut brake = ActuatorBrake::new(inst.get("brake_port.Zc"), inst.get("brake_port.c"));
+    let mut brake = actuator_brake(inst);
     let mut p = Vec::with_capacity(n);
     for k in 0..n {
         let t = k as f64 * h;
@@ -201,7 +171,7 @@ fn a_step_longer_than_the_delay_is_warned_once_and_goes_on() {
     let (_, _, message) = inst.last();
     assert!(message.contains("exceeds") && message.contains("brake_port.T"), "{message}");
     assert_eq!(inst.step(h, h), OK, "once per instance: {:?}", inst.last());
-    let mut brake = ActuatorBrake::new(inst.get("brake_port.Zc"), inst.get("brake_port.c"));
+    let mut brake = actuator_brake(&inst);
     for k in 2..500 {
         inst.set("current", 0.04);
         inst.set("brake_port.p", brake.p);
@@ -244,9 +214,9 @@ fn model_exchange_refuses_the_port_with_a_reason() {
 #[test]
 fn the_history_is_part_of_the_fmu_state_bit_for_bit() {
     let inst = instance(2);
-    let mut brake = ActuatorBrake::new(inst.get("brake_port.Zc"), inst.get("brake_port.c"));
+    let mut brake = actuator_brake(&inst);
     let h = 2.5e-4;
-    let run = |inst: &Inst, brake: &mut ActuatorBrake, from: usize, n: usize| {
+    let run = |inst: &Inst, brake: &mut PortActuator, from: usize, n: usize| {
         let mut bits = Vec::new();
         for k in from..from + n {
             inst.set("current", 0.03);
@@ -260,10 +230,9 @@ fn the_history_is_part_of_the_fmu_state_bit_for_bit() {
     };
     run(&inst, &mut brake, 0, 120);
     let saved = inst.serialized();
-    let (p, y, v, q) = (brake.p, brake.y, brake.v, brake.q);
+    let mut again = brake.clone();
     let first = run(&inst, &mut brake, 120, 80);
     inst.restore(&saved);
-    let mut again = ActuatorBrake { zc: brake.zc, p, y, v, q };
     let second = run(&inst, &mut again, 120, 80);
     assert_eq!(first, second, "the restored instance delivers other waves");
 }
@@ -271,7 +240,7 @@ fn the_history_is_part_of_the_fmu_state_bit_for_bit() {
 #[test]
 fn the_waves_time_derivative_is_the_slope_of_what_arrives() {
     let inst = instance(2);
-    let mut brake = ActuatorBrake::new(inst.get("brake_port.Zc"), inst.get("brake_port.c"));
+    let mut brake = actuator_brake(&inst);
     let h = 2.5e-4;
     let c_vr = var("brake_port.c").vr;
     let (mut previous, mut checked) = (None, 0);

@@ -1,7 +1,8 @@
 //! Brake actuator: piston, load spring and stroke limits (Eq 8-9).
 
+use super::oil::Oil;
 use super::smooth::{lower_stop, upper_stop};
-use crate::interface::ActuatorParameters;
+use crate::interface::{ActuatorParameters, Parameters};
 
 /// Stroke-end contact stiffness [N/m] and regularisation width [m].
 const STOP_STIFFNESS: f64 = 1e9;
@@ -46,5 +47,60 @@ pub fn static_position(p: &ActuatorParameters, p_brake: f64, f_load: f64) -> f64
         ((p.Ag * p_brake - f_load) / p.Kg).min(p.y_max).max(0.0)
     } else {
         0.0
+    }
+}
+
+/// The rig's actuator (Eq 8-9, this module's equations with the oil's compressibility) as a
+/// brake model on the far side of the brake port (`load = port`), the brake line's volume
+/// taken out of `Vgb` as the rig does: what the benchmark and the tests put on the port to
+/// compare it with the rig. Its inlet answers `p = c − Zc·q`; it integrates by semi-implicit
+/// Euler in sub-steps of at most 25 µs (the oil column on the piston rings at about 90 Hz,
+/// the stroke stops at about 1.4 kHz).
+#[derive(Clone, Debug)]
+pub struct PortActuator {
+    params: ActuatorParameters,
+    oil: Oil,
+    /// The line's characteristic impedance [Pa·s/m³] and the chamber's volume [m³].
+    impedance: f64,
+    volume: f64,
+    stop_damping: f64,
+    /// Chamber pressure [Pa], piston position [m] and velocity [m/s].
+    pub p: f64,
+    pub y: f64,
+    pub v: f64,
+    /// Flow it takes from the line at the end of the last step [m³/s].
+    pub q: f64,
+}
+
+impl PortActuator {
+    /// At rest at the pressure `p0` (the wave `brake_port.c` after initialization).
+    pub fn new(params: &Parameters, impedance: f64, p0: f64) -> PortActuator {
+        let a = &params.actuator;
+        let line = std::f64::consts::FRAC_PI_4 * params.brake_line.d.powi(2) * params.brake_line.L;
+        PortActuator {
+            params: a.clone(),
+            oil: Oil::new(&params.oil),
+            impedance,
+            volume: a.Vgb - line,
+            stop_damping: stop_damping(a),
+            p: p0,
+            y: static_position(a, p0, 0.0),
+            v: 0.0,
+            q: 0.0,
+        }
+    }
+
+    /// Advance by `h` with the arriving wave `c` held.
+    pub fn step(&mut self, c: f64, h: f64) {
+        let n = (h / 25e-6).ceil().max(1.0);
+        let dt = h / n;
+        for _ in 0..n as usize {
+            let q = (c - self.p) / self.impedance;
+            self.v += acceleration(&self.params, self.p, 0.0, self.y, self.v, self.stop_damping, 1.0) * dt;
+            self.y += self.v * dt;
+            let stored = q - consumed_flow(&self.params, self.p, self.v);
+            self.p += self.oil.bulk_modulus(self.p) / self.volume * stored * dt;
+        }
+        self.q = (c - self.p) / self.impedance;
     }
 }

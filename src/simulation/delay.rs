@@ -86,7 +86,12 @@ impl History {
 
     /// Signal `i` at `tau`.
     pub fn value(&self, tau: f64, i: usize) -> f64 {
-        match (self.segment(tau), self.times.len()) {
+        self.value_in(self.segment(tau), tau, i)
+    }
+
+    /// Signal `i` at `tau` in its segment `segment` (as [`History::segment`] finds it).
+    fn value_in(&self, segment: Option<usize>, tau: f64, i: usize) -> f64 {
+        match (segment, self.times.len()) {
             (Some(k), _) => {
                 let (t0, t1) = (self.times[k], self.times[k + 1]);
                 let (v0, v1) = (self.at(k, i), self.at(k + 1, i));
@@ -186,8 +191,11 @@ impl Delays {
 
     /// `inputs` with the delayed ones as the model sees them at `t`.
     pub(super) fn seen<I: Signals>(&self, t: f64, inputs: &mut I) {
+        let tau = t - self.delay.time;
+        // The right-hand side's every evaluation: the segment is found once for all inputs.
+        let segment = self.received.segment(tau);
         for (j, &i) in self.delay.inputs.iter().enumerate() {
-            *inputs.at_mut(i) = self.received.value(t - self.delay.time, j);
+            *inputs.at_mut(i) = self.received.value_in(segment, tau, j);
         }
     }
 

@@ -1,11 +1,12 @@
-//! `## The brake port`: the 40 mA step with the rig's actuator on the far side of the
-//! hydraulic port (`load = port`) against the rig (`load = 1`), 3000 doSteps of 1 ms: the
+//! `## The brake port`: the 40 mA step with the rig's actuator (`PortActuator`) on the far
+//! side of the hydraulic port (`load = port`) against the rig (`load = 1`), 3000 doSteps of 1 ms: the
 //! FMU's time per doStep (the brake's own integration timed apart and left out), the
 //! integrator's work, and the allocations per doStep.
 
 use std::time::{Duration, Instant};
 
 use brake_pressure_servo_valve::interface::{vr, Inputs, LoadType, Parameters};
+use brake_pressure_servo_valve::model::actuator::PortActuator;
 use brake_pressure_servo_valve::model::Valve;
 use brake_pressure_servo_valve::simulation::Simulation;
 use brake_pressure_servo_valve::solver::Statistics;
@@ -13,49 +14,27 @@ use brake_pressure_servo_valve::solver::Statistics;
 use super::abi::{Api, Inst};
 use super::allocator::counters;
 
-/// The rig's actuator as the brake on the port (Table 1 and 3), explicit sub-steps.
-struct ActuatorBrake {
-    zc: f64,
-    p: f64,
-    y: f64,
-    v: f64,
-    q: f64,
-}
-
-impl ActuatorBrake {
-    fn new(zc: f64, p0: f64) -> Self {
-        ActuatorBrake { zc, p: p0, y: (6.15e-4 * p0 / 1e6).max(0.0), v: 0.0, q: 0.0 }
-    }
-
-    fn step(&mut self, c: f64, h: f64) {
-        let volume = 2e-4 - std::f64::consts::FRAC_PI_4 * 0.006 * 0.006 * 1.5;
-        let dt = h / 20.0;
-        for _ in 0..20 {
-            let q = (c - self.p) / self.zc;
-            self.v += (6.15e-4 * self.p - 3050.0 * self.v - 1e6 * self.y) / 13.1 * dt;
-            self.y += self.v * dt;
-            self.p += 1.7e9 / volume * (q - 6.15e-4 * self.v - 2.38e-13 * self.p) * dt;
-        }
-        self.q = (c - self.p) / self.zc;
-    }
-}
-
 /// One run of 3000 doSteps of 1 ms: the FMU's wall time (the brake's left out), the
 /// final brake pressure and the allocations of the doStep loop (counted for the linked API).
 fn run(api: Api, load: i32) -> (Duration, f64, u64) {
     let inst = Inst::with_load(api, 4, load);
-    let mut brake = ActuatorBrake::new(inst.get(vr::BRAKE_PORT_ZC), inst.get(vr::BRAKE_PORT_C));
+    let mut brake = PortActuator::new(&Parameters::default(), inst.get(vr::BRAKE_PORT_ZC), inst.get(vr::BRAKE_PORT_C));
     let mut brake_time = Duration::ZERO;
     let (a0, _) = counters();
     let t0 = Instant::now();
     inst.set_current(0.04, None);
     for k in 0..3000 {
+        // As a coupled master does it: the coupling's inputs set and its output read at
+        // every step (the rig's F_load of 0 and p_brake; the port's p, q and c).
         if load == 2 {
             inst.set(&[vr::BRAKE_PORT_P, vr::BRAKE_PORT_Q], &[brake.p, brake.q]);
             let c = inst.get(vr::BRAKE_PORT_C);
             let b = Instant::now();
             brake.step(c, 1e-3);
             brake_time += b.elapsed();
+        } else {
+            inst.set(&[vr::F_LOAD], &[0.0]);
+            inst.get(vr::P_BRAKE);
         }
         inst.step(k as f64 * 1e-3, 1e-3);
     }
@@ -71,12 +50,13 @@ fn work(load: LoadType) -> Statistics {
     let mut sim = Simulation::<Valve>::new(params).expect("simulation");
     sim.initialize(0.0, Inputs::default()).expect("initialize");
     let out = sim.outputs();
-    let mut brake = ActuatorBrake::new(out.brake_port_Zc, out.brake_port_c);
+    let mut brake = PortActuator::new(&Parameters::default(), out.brake_port_Zc, out.brake_port_c);
     for k in 0..3000 {
         let u = Inputs { current: 0.04, brake_port_p: brake.p, brake_port_q: brake.q, ..Inputs::default() };
         sim.set_inputs(u, Inputs::ZERO);
         brake.step(sim.outputs().brake_port_c, 1e-3);
-        sim.advance((k + 1) as f64 * 1e-3).expect("advance");
+        // fmi2DoStep(t, h) ends on t + h (not always (k + 1)·h in floating point).
+        sim.advance(k as f64 * 1e-3 + 1e-3).expect("advance");
     }
     sim.stats()
 }
@@ -99,7 +79,8 @@ pub fn port_section(api: Api, quick: bool) {
     println!(
         "The 40 mA step, 3000 doSteps of 1 ms, with the rig's actuator on the far side of the port (`load = port`, \
          the brake integrated by the benchmark and its time left out; per doStep the FMU also takes fmi2SetReal of \
-         brake_port.p and brake_port.q and fmi2GetReal of brake_port.c) against the rig (`load = rig`); {reps} \
+         brake_port.p and brake_port.q and fmi2GetReal of brake_port.c) against the rig (`load = rig`, with \
+         fmi2SetReal of F_load and fmi2GetReal of p_brake at every step, as a master coupling a brake does); {reps} \
          alternating runs each:\n"
     );
     println!(
