@@ -272,3 +272,34 @@ fn the_waves_time_derivative_is_the_slope_of_what_arrives() {
     }
     assert!(checked > 100, "only {checked} points with a changing wave");
 }
+
+/// The paper's 40 mA ramp (up over 1.5 s, held 1.5 s, down over 1.5 s) through the port
+/// follows the rig within 0.5 % of its span at 0.5 and 1 ms (measured 0.37 and 0.36 %: the
+/// transmission line against the lumped segments, and the brake holding the wave over the
+/// step). A history that forgot the samples an integrator's catch-up needs gave 11 %.
+#[test]
+fn the_ramp_through_the_port_follows_the_rigs() {
+    let current = |t: f64| 0.04 * if t < 3.0 { (t / 1.5).min(1.0) } else { (1.0 - (t - 3.0) / 1.5).max(0.0) };
+    for h in [5e-4, 1e-3] {
+        let n = (4.5 / h) as usize;
+        let rig = instance(1);
+        let port = instance(2);
+        let mut brake = actuator_brake(&port);
+        let (mut worst, mut lo, mut hi) = (0.0f64, f64::INFINITY, 0.0f64);
+        for k in 0..n {
+            let t = k as f64 * h;
+            for inst in [&rig, &port] {
+                inst.set("current", current(t));
+            }
+            port.set("brake_port.p", brake.p);
+            port.set("brake_port.q", brake.q);
+            brake.step(port.get("brake_port.c"), h);
+            assert_eq!(rig.step(t, h), OK);
+            assert_eq!(port.step(t, h), OK);
+            let p = rig.get("p_brake");
+            (lo, hi) = (lo.min(p), hi.max(p));
+            worst = worst.max((brake.p - p).abs());
+        }
+        assert!(worst < 5e-3 * (hi - lo), "h = {h}: {:.3} % of the span", 100.0 * worst / (hi - lo));
+    }
+}

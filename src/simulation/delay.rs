@@ -28,9 +28,10 @@ pub struct History {
 
 impl History {
     fn new(before: Vec<f64>) -> Self {
-        // Room for the samples of 3 delays at steps of T/20: none allocated per step after.
+        // Room for the samples of a catch-up's step (a long step of steady samples) and of 3
+        // delays: no allocation per step once grown to what the run needs.
         let width = before.len();
-        History { before, times: VecDeque::with_capacity(64), values: VecDeque::with_capacity(64 * width) }
+        History { before, times: VecDeque::with_capacity(1024), values: VecDeque::with_capacity(1024 * width) }
     }
 
     fn width(&self) -> usize {
@@ -160,15 +161,16 @@ impl Delays {
     /// The importer's values of the delayed inputs at `t` (a communication point). Returns
     /// the time from which on the model saw other values than it now sees: infinite where
     /// the new sample is the one the history extrapolated to, else the last sample's time
-    /// plus the delay (up to there the model saw samples only).
-    pub(super) fn receive<I: Signals>(&mut self, t: f64, inputs: &I) -> f64 {
+    /// plus the delay (up to there the model saw samples only). The samples from `keep_from`
+    /// on are kept (a catch-up integrates again from there), and those of the last 3 delays.
+    pub(super) fn receive<I: Signals>(&mut self, t: f64, inputs: &I, keep_from: f64) -> f64 {
         let predicted = self.delay.inputs.iter().enumerate().all(|(j, &i)| {
             let (new, old) = (inputs.at(i), self.received.value(t, j));
             (new - old).abs() <= 1e-12 * new.abs().max(old.abs())
         });
         let last = self.received.times.back().copied().unwrap_or(f64::NEG_INFINITY);
         self.received.push(t, self.delay.inputs.iter().map(|&i| inputs.at(i)));
-        self.received.forget_before(t - 3.0 * self.delay.time);
+        self.received.forget_before((t - 3.0 * self.delay.time).min(keep_from - self.delay.time));
         if predicted {
             f64::INFINITY
         } else {

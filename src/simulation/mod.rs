@@ -304,8 +304,10 @@ impl<M: Model> Simulation<M> {
     /// known: `t_out + T`, unbounded while the samples stay the same.
     fn receive_delayed_inputs(&mut self) -> Option<f64> {
         let inputs = self.inputs();
+        // A catch-up integrates again from the start of the integrator's last step.
+        let rewind_to = self.solver.last_step_start().unwrap_or(self.t_out).min(self.t_out);
         let d = self.delays.as_mut()?;
-        let differs_from = d.receive(self.t_out, &inputs);
+        let differs_from = d.receive(self.t_out, &inputs, rewind_to);
         // Samples that follow their extrapolation (a constant one, or a line) are likely to go
         // on doing so: step on beyond t + T, and come back should the next one not.
         let following = d.steady() || differs_from == f64::INFINITY;
