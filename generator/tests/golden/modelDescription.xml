@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="BrakePressureServoValve" guid="{31d35493-04e4-229f-24df-55126489767b}" description="Two-stage jet-pipe brake pressure servo valve (TSBPSV) with brake actuator, brake and return lines and DBD relief valve (Zhang et al., Processes 2021, 9, 979)" version="0.1.0" generationTool="brake-pressure-servo-valve build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="BrakePressureServoValve" guid="{9aa4f3ff-3550-c011-b45b-add31ae566b8}" description="Two-stage jet-pipe brake pressure servo valve (TSBPSV) with brake actuator, brake and return lines and DBD relief valve (Zhang et al., Processes 2021, 9, 979)" version="0.1.0" generationTool="brake-pressure-servo-valve build.rs" variableNamingConvention="structured" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="BrakePressureServoValve" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="BrakePressureServoValve" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
@@ -507,7 +507,7 @@
     </ScalarVariable>
     <!-- index 96 -->
     <ScalarVariable name="brake_port.p" valueReference="95" description="gauge pressure at the brake&apos;s inlet, from the importer&apos;s brake model (load = port; ignored for rig)" causality="input" variability="continuous">
-      <Real unit="Pa" displayUnit="MPa" min="-100000" max="100000000" nominal="10000000" start="0"/>
+      <Real unit="Pa" displayUnit="MPa" min="-101325" max="100000000" nominal="10000000" start="0"/>
     </ScalarVariable>
     <!-- index 97 -->
     <ScalarVariable name="brake_port.q" valueReference="96" description="flow from the brake line into the brake, from the importer&apos;s brake model (load = port; ignored for rig)" causality="input" variability="continuous">
