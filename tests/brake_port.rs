@@ -112,23 +112,23 @@ fn nothing_the_brake_does_reaches_the_valve_before_the_line_delay() {
 
 #[test]
 fn inputs_that_do_not_apply_are_ignored() {
-    let outputs = |load: i32, foreign: bool| {
-        let inst = instance(load);
+    // Rig mode with and without the port's inputs set: the same outputs, bit for bit.
+    let rig_outputs = |port_inputs: bool| {
+        let inst = instance(1);
         let mut bits = Vec::new();
         for k in 0..200 {
             let t = k as f64 * 1e-3;
             inst.set("current", if k >= 20 { 0.04 } else { 0.0 });
-            if foreign {
-                // rig: the port's inputs; port: the rig's piston force.
-                inst.set(if load == 1 { "brake_port.p" } else { "F_load" }, 3e6 + 1e4 * k as f64);
-                inst.set("brake_port.q", if load == 1 { 1e-5 } else { 0.0 });
+            if port_inputs {
+                inst.set("brake_port.p", 3e6 + 1e4 * k as f64);
+                inst.set("brake_port.q", 1e-5);
             }
             assert_eq!(inst.step(t, 1e-3), OK);
-            bits.extend(inst.output_bits().into_iter().filter(|_| load == 1 || !foreign));
+            bits.extend(inst.output_bits());
         }
         bits
     };
-    assert_eq!(outputs(1, false), outputs(1, true), "rig mode reads brake_port.p and brake_port.q");
+    assert_eq!(rig_outputs(false), rig_outputs(true), "rig mode reads brake_port.p and brake_port.q");
     // Port mode with F_load: p_brake reads the brake_port.p set, so compare the rest.
     let inst_a = instance(2);
     let inst_b = instance(2);

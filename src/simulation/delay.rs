@@ -18,7 +18,7 @@ use crate::codec::{Put, Reader};
 
 /// Signals sampled at increasing times.
 #[derive(Clone, Debug, PartialEq)]
-pub struct History {
+pub(super) struct History {
     /// Values before the first sample, one per signal.
     before: Vec<f64>,
     times: VecDeque<f64>,

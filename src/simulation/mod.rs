@@ -28,7 +28,7 @@ mod error;
 mod input_ramp;
 pub mod model;
 
-pub use delay::{Delays, History};
+pub use delay::Delays;
 pub use error::{Cause, SimError};
 pub use input_ramp::InputRamp;
 pub use model::{Delay, Model, ModelError, Signals, SolverSettings};
