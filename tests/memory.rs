@@ -66,6 +66,15 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static ALLOCATOR: Counting = Counting;
 
+/// Held by every test that counts the heap: the FMU-state registry is one map for the whole
+/// process, so a node that one test's thread allocated can be freed by another's; the
+/// counting tests run one at a time.
+static COUNTING: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn counting_alone() -> std::sync::MutexGuard<'static, ()> {
+    COUNTING.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
 fn live() -> isize {
     LIVE.with(|c| c.get())
 }
@@ -136,6 +145,7 @@ fn footprint(steps: usize) -> Footprint {
 
 #[test]
 fn heap_per_instance() {
+    let _alone = counting_alone();
     let f = footprint(100);
     println!(
         "heap per instance: {} bytes instantiated, {} bytes initialized, {} bytes after 100 steps \
@@ -150,6 +160,7 @@ fn heap_per_instance() {
 /// nothing, and a tunable parameter changed between steps holds no more memory afterwards.
 #[test]
 fn closed_loop_allocates_nothing() {
+    let _alone = counting_alone();
     let cb = callbacks();
     let guid = std::ffi::CString::new(interface::GUID).unwrap();
     let (current, kg) = (var("current").vr, var("actuator.Kg").vr);
@@ -178,6 +189,7 @@ fn closed_loop_allocates_nothing() {
 
 #[test]
 fn many_cycles_return_every_byte() {
+    let _alone = counting_alone();
     let cb = callbacks();
     let guid = std::ffi::CString::new(interface::GUID).unwrap();
     let _ = footprint(1);
