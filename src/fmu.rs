@@ -5,17 +5,11 @@
 use crate::fmi::exported::{Exported, ParameterTable};
 use crate::fmi::variable::{BaseType, VariableInfo};
 use crate::fmi::OdeFmu;
-use crate::fmi3::Fmi3Model;
 use crate::interface::{self, vr, Inputs, Outputs, Parameters, STATES};
 use crate::model::Valve;
 
 crate::export_fmi2!(OdeFmu<Valve>);
 crate::export_fmi3!(OdeFmu<Valve>);
-
-impl Fmi3Model for OdeFmu<Valve> {
-    const TIME_VR: u32 = interface::TIME_VR;
-    const ARRAYS: &'static [(u32, usize)] = interface::FMI3_ARRAYS;
-}
 
 impl Exported for Valve {
     const MODEL_IDENTIFIER: &'static str = interface::MODEL_IDENTIFIER;
@@ -26,6 +20,8 @@ impl Exported for Valve {
     const TOLERANCE: Option<u32> = Some(vr::SOLVER_RTOL);
     const MAX_STEPS: Option<u32> = Some(vr::SOLVER_MAX_STEPS);
     const STATES: usize = STATES.len();
+    const TIME_VR: u32 = interface::TIME_VR;
+    const FMI3_ARRAYS: &'static [(u32, usize)] = interface::FMI3_ARRAYS;
 
     fn variables() -> &'static [VariableInfo] {
         interface::VARIABLES

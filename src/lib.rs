@@ -4,20 +4,31 @@
 //! exported as an FMI 2.0 and an FMI 3.0 FMU (co-simulation and Model Exchange) from one
 //! shared library.
 //!
-//! Layers, from the bottom up:
-//! - [`solver`]: the stiff error-controlled integrator (no physics in it);
+//! The valve crate holds the physics and the valve's interface; everything generic comes
+//! from the core crate (`core/`, [`fmu_core`]), re-exported here under the same names:
 //! - [`model`]: the valve, rig and return line, one component per module (no FMI in it);
-//! - [`simulation`]: a model, its state, its inputs and the integrator's memory;
-//! - [`fmi`]: the generic FMI 2.0 layer (C ABI, state machine, logging, serialization);
-//! - [`fmi3`]: the generic FMI 3.0 layer beside it, over the same model;
-//! - [`fmu`]: the glue that presents a [`simulation::Simulation`] to the FMI layer;
-//! - [`codec`]: the byte codec of the serialized state, shared by the solver and the FMI layer.
+//! - [`interface`]: the tables generated from `modelDescription/BrakePressureServoValve.xml`;
+//! - [`fmu`]: what the generic FMI layers need to know of the valve, and its symbols;
+//! - from the core: [`solver`] (the stiff error-controlled integrator), [`simulation`] (a
+//!   model, its state, its inputs and the integrator's memory), [`fmi`] and [`fmi3`] (the
+//!   generic FMI 2.0 and 3.0 layers), [`codec`] (the serialized state's byte codec).
+//!
+//! ```
+//! use brake_pressure_servo_valve::interface::{Inputs, Parameters};
+//! use brake_pressure_servo_valve::model::Valve;
+//! use brake_pressure_servo_valve::simulation::Simulation;
+//!
+//! let mut sim = Simulation::<Valve>::new(Parameters::default()).unwrap();
+//! sim.initialize(0.0, Inputs::default()).unwrap();          // at rest, 0 mA
+//! sim.set_inputs(Inputs { current: 0.04, ..Inputs::default() }, Inputs::ZERO);
+//! sim.advance(0.5).unwrap();                                 // 40 mA step
+//! let p = sim.outputs().p_brake;
+//! assert!(p > 8e6 && p < 11e6, "brake pressure {p} Pa");
+//! ```
 
-pub mod codec;
-pub mod fmi;
-pub mod fmi3;
 pub mod fmu;
 pub mod interface;
 pub mod model;
-pub mod simulation;
-pub mod solver;
+
+// The generic layers (`core/`), under the names the valve's users and tests know.
+pub use fmu_core::{codec, export_fmi2, export_fmi3, fmi, fmi3, simulation, solver};

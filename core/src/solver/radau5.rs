@@ -479,7 +479,7 @@ impl Radau5 {
     /// accepted step; `t_end <= *t` is a no-op.
     ///
     /// ```
-    /// use brake_pressure_servo_valve::solver::{OdeSystem, Options, Radau5};
+    /// use fmu_core::solver::{OdeSystem, Options, Radau5};
     /// struct Decay;
     /// impl OdeSystem for Decay {
     ///     fn dim(&self) -> usize { 1 }

@@ -23,7 +23,7 @@
 //! partial pivoting would swap away, show up as exactly this growth.
 //!
 //! ```
-//! use brake_pressure_servo_valve::solver::sparse::Symbolic;
+//! use fmu_core::solver::sparse::Symbolic;
 //!
 //! // A tridiagonal 4 x 4 matrix: 4 I plus -1 next to the diagonal.
 //! let mut pattern = Vec::new();

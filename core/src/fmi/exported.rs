@@ -42,6 +42,11 @@ pub trait Exported: Model<Params: ParameterTable> {
     /// Number of continuous states the interface declares (the largest configuration;
     /// a model may use fewer, see [`state_position`](Self::state_position)).
     const STATES: usize;
+    /// The FMI 3.0 value reference of the independent variable `time`.
+    const TIME_VR: u32;
+    /// The FMI 3.0 arrays: (FMI 2.0 value reference of the first element, number of
+    /// elements), as [`Fmi3Model::ARRAYS`](crate::fmi3::Fmi3Model::ARRAYS).
+    const FMI3_ARRAYS: &'static [(u32, usize)];
 
     /// Every variable, in `ModelVariables` order.
     fn variables() -> &'static [VariableInfo];

@@ -75,7 +75,7 @@
 //! Exponential decay `x' = -k x`:
 //!
 //! ```
-//! use brake_pressure_servo_valve::solver::{OdeSystem, Options, Radau5};
+//! use fmu_core::solver::{OdeSystem, Options, Radau5};
 //!
 //! struct Decay { k: f64 }
 //! impl OdeSystem for Decay {

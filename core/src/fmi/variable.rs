@@ -1,5 +1,5 @@
 //! What the FMI layer knows about a variable: the static description that `build.rs`
-//! generates from the model description source (`crate::interface::VARIABLES`).
+//! generates from the model description source (a model crate's `interface::VARIABLES`).
 
 use super::logger::{number, quantity};
 

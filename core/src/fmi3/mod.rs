@@ -14,7 +14,7 @@ pub mod variables;
 
 pub use instance::Instance;
 
-use crate::fmi::FmuModel;
+use crate::fmi::{Exported, FmuModel, OdeFmu};
 
 /// What FMI 3.0 needs to know of a model beyond what FMI 2.0 does: how its variables are
 /// numbered in the FMI 3.0 model description.
@@ -25,4 +25,10 @@ pub trait Fmi3Model: FmuModel {
     /// FMI 3.0 array has the value reference of its first element, and its values are those
     /// of the FMI 2.0 variables from it on.
     const ARRAYS: &'static [(u32, usize)];
+}
+
+/// The FMU of an ODE model numbers its FMI 3.0 variables as its interface declares.
+impl<M: Exported> Fmi3Model for OdeFmu<M> {
+    const TIME_VR: u32 = M::TIME_VR;
+    const ARRAYS: &'static [(u32, usize)] = M::FMI3_ARRAYS;
 }

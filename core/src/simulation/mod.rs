@@ -1,23 +1,10 @@
 //! A simulation: a [`Model`], its state, its inputs and the integrator's memory, generic
-//! over the model (the valve is one; [`model`] says what a model offers).
+//! over the model (the valve and the brake are two; [`model`] says what a model offers).
 //!
 //! This is everything a co-simulation FMU instance holds besides the FMI state machine,
 //! as plain data: [`Clone`] is fmi2GetFMUstate, [`Simulation::encode`] and
 //! [`Simulation::decode`] are the payload of fmi2SerializeFMUstate. It knows nothing of
-//! FMI.
-//!
-//! ```
-//! use brake_pressure_servo_valve::interface::{Inputs, Parameters};
-//! use brake_pressure_servo_valve::model::Valve;
-//! use brake_pressure_servo_valve::simulation::Simulation;
-//!
-//! let mut sim = Simulation::<Valve>::new(Parameters::default()).unwrap();
-//! sim.initialize(0.0, Inputs::default()).unwrap();          // at rest, 0 mA
-//! sim.set_inputs(Inputs { current: 0.04, ..Inputs::default() }, Inputs::ZERO);
-//! sim.advance(0.5).unwrap();                                 // 40 mA step
-//! let p = sim.outputs().p_brake;
-//! assert!(p > 8e6 && p < 11e6, "brake pressure {p} Pa");
-//! ```
+//! FMI. (The valve crate's documentation has an example: a 40 mA step of the valve.)
 
 // `!(a >= b)` is meant: NaN times must fail the checks.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
