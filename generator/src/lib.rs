@@ -34,9 +34,21 @@ use units::*;
 use xml::*;
 use xml3::*;
 
-/// Path of the source, relative to the FMU crate (for messages).
-pub const SOURCE: &str = "modelDescription/BrakePressureServoValve.xml";
-const GENERATION_TOOL: &str = "brake-pressure-servo-valve build.rs";
+/// Where a model description comes from: its source file, relative to the model's crate
+/// (for messages and the generated code's header), and the `generationTool` it names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Origin<'a> {
+    /// Path of the source, relative to the model's crate.
+    pub source: &'a str,
+    /// The model description's `generationTool`.
+    pub tool: &'a str,
+}
+
+/// The valve's source (the workspace's root crate).
+pub const VALVE: Origin<'static> =
+    Origin { source: "modelDescription/BrakePressureServoValve.xml", tool: "brake-pressure-servo-valve build.rs" };
+/// Path of the valve's source, relative to its crate.
+pub const SOURCE: &str = VALVE.source;
 
 /// Environment variable naming the item of `valve` that is the start value instead of the
 /// model description's (`prototype`): the FMI Cross-Check folder holds one FMU per valve,
@@ -61,10 +73,18 @@ pub struct Generated {
     pub rust_code: String,
 }
 
-/// Everything generated from the source `text`, with the start of `valve` set to the item
-/// `valve_default` if given (see [`VALVE_DEFAULT`]).
+/// Everything generated from the valve's source `text`, with the start of `valve` set to the
+/// item `valve_default` if given (see [`VALVE_DEFAULT`]).
 pub fn generate(text: &str, valve_default: Option<&str>) -> Result<Generated, String> {
+    generate_from(text, VALVE, valve_default)
+}
+
+/// Everything generated from the source `text` of `origin`, with the start of `valve` set
+/// to the item `valve_default` if given (a model with a `valve` enumeration).
+pub fn generate_from(text: &str, origin: Origin<'_>, valve_default: Option<&str>) -> Result<Generated, String> {
     let mut model = parse(text)?;
+    model.source = origin.source.to_string();
+    model.tool = origin.tool.to_string();
     if let Some(item) = valve_default {
         default_valve(&mut model, item)?;
     }
@@ -289,6 +309,10 @@ struct Model {
     terminals: Vec<Terminal>,
     /// unit -> display units used with it (name, factor, offset), both as FMI defines them.
     units: UnitTable,
+    /// The source's path ([`Origin::source`]).
+    source: String,
+    /// The `generationTool` ([`Origin::tool`]).
+    tool: String,
 }
 
 /// Unit name -> its dimensions and its display units (name -> factor, offset).

@@ -138,6 +138,8 @@ pub(crate) fn parse(text: &str) -> Result<Model, String> {
         states,
         terminals,
         units,
+        source: String::new(),
+        tool: String::new(),
     })
 }
 

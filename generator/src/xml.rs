@@ -92,10 +92,11 @@ fn header(x: &mut String, model: &Model, guid: &str) {
     let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
     let _ = writeln!(
         x,
-        r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{guid}" description="{}" version="{}" generationTool="{GENERATION_TOOL}" variableNamingConvention="structured" numberOfEventIndicators="0">"#,
+        r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{guid}" description="{}" version="{}" generationTool="{}" variableNamingConvention="structured" numberOfEventIndicators="0">"#,
         esc(&model.name),
         esc(&model.description),
         esc(&model.version),
+        esc(&model.tool),
     );
     let _ = writeln!(
         x,

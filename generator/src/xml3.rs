@@ -58,10 +58,11 @@ pub(crate) fn model_description3(model: &Model, guid: &str) -> String {
     let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
     let _ = writeln!(
         x,
-        r#"<fmiModelDescription fmiVersion="3.0" modelName="{}" instantiationToken="{guid}" description="{}" version="{}" generationTool="{GENERATION_TOOL}" variableNamingConvention="structured">"#,
+        r#"<fmiModelDescription fmiVersion="3.0" modelName="{}" instantiationToken="{guid}" description="{}" version="{}" generationTool="{}" variableNamingConvention="structured">"#,
         esc(&model.name),
         esc(&model.description),
         esc(&model.version),
+        esc(&model.tool),
     );
     // Capabilities: what the layer (src/fmi3/) really provides; no event mode in
     // co-simulation, no intermediate update, no early return.
