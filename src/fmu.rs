@@ -2,11 +2,11 @@
 //! tables `build.rs` generates from the model description ([`crate::interface`]), and the
 //! shared library's FMI 2.0 and FMI 3.0 symbols for co-simulation and Model Exchange.
 
-use crate::fmi::exported::{Exported, ParameterTable};
-use crate::fmi::variable::{BaseType, VariableInfo};
-use crate::fmi::OdeFmu;
 use crate::interface::{self, vr, Inputs, Outputs, Parameters, STATES};
 use crate::model::Valve;
+use fmu_core::fmu::variable::{BaseType, VariableInfo};
+use fmu_core::fmu::OdeFmu;
+use fmu_core::fmu::{Exported, ParameterTable};
 
 crate::export_fmi2!(OdeFmu<Valve>);
 crate::export_fmi3!(OdeFmu<Valve>);

@@ -21,7 +21,7 @@ pub use generated::*;
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fmi::variable::Causality;
+    use fmu_core::fmu::variable::Causality;
 
     /// The parameter table of validation/MODEL.md agrees with the model description.
     #[test]

@@ -10,8 +10,9 @@
 //! - [`interface`]: the tables generated from `modelDescription/BrakePressureServoValve.xml`;
 //! - [`fmu`]: what the generic FMI layers need to know of the valve, and its symbols;
 //! - from the core: [`solver`] (the stiff error-controlled integrator), [`simulation`] (a
-//!   model, its state, its inputs and the integrator's memory), [`fmi`] and [`fmi3`] (the
-//!   generic FMI 2.0 and 3.0 layers), [`codec`] (the serialized state's byte codec).
+//!   model, its state, its inputs and the integrator's memory), [`fmi2`] and [`fmi3`] (the
+//!   FMI 2.0 and 3.0 layers; what they share is `fmu_core::fmu`), [`codec`] (the
+//!   serialized state's byte codec).
 //!
 //! ```
 //! use brake_pressure_servo_valve::interface::{Inputs, Parameters};
@@ -31,4 +32,4 @@ pub mod interface;
 pub mod model;
 
 // The generic layers (`core/`), under the names the valve's users and tests know.
-pub use fmu_core::{codec, export_fmi2, export_fmi3, fmi, fmi3, simulation, solver};
+pub use fmu_core::{codec, export_fmi2, export_fmi3, fmi2, fmi3, simulation, solver};

@@ -98,7 +98,7 @@ fn a_valid_frame_around_a_payload_not_marked_fmi3_is_refused() {
     assert_eq!(&bytes[mark..mark + 4], b"FMI3");
     bytes[mark..mark + 4].copy_from_slice(b"FMI2");
     let body = bytes.len() - 4;
-    let sum = brake_pressure_servo_valve::fmi::serialize::checksum(&bytes[..body]);
+    let sum = fmu_core::fmu::serialize::checksum(&bytes[..body]);
     bytes[body..].copy_from_slice(&sum.to_le_bytes());
     assert_eq!(restore(&inst, &bytes), ERROR);
     let said = inst.messages(ERROR).pop().unwrap_or_default();

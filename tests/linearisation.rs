@@ -173,7 +173,7 @@ fn reference(valve: &Valve, x: &[f64], u: &Inputs) -> (DMatrix<f64>, DMatrix<f64
     }
     let (mut b, mut d) = (DMatrix::zeros(n, Inputs::LEN), DMatrix::zeros(ny, Inputs::LEN));
     for (j, &vr) in Inputs::VRS.iter().enumerate() {
-        let info = interface::variable(brake_pressure_servo_valve::fmi::variable::BaseType::Real, vr).unwrap();
+        let info = interface::variable(fmu_core::fmu::variable::BaseType::Real, vr).unwrap();
         let u0 = u.get(vr).unwrap();
         let h = 1e-4 * u0.abs().max(info.nominal.unwrap());
         let (df, dy) = fourth(
@@ -242,18 +242,14 @@ fn linearise(fmu: &Fmu, valve: &Valve) -> Linear {
 fn nominal_inputs() -> Vec<f64> {
     Inputs::VRS
         .iter()
-        .map(|&vr| {
-            interface::variable(brake_pressure_servo_valve::fmi::variable::BaseType::Real, vr).unwrap().nominal.unwrap()
-        })
+        .map(|&vr| interface::variable(fmu_core::fmu::variable::BaseType::Real, vr).unwrap().nominal.unwrap())
         .collect()
 }
 
 fn nominal_outputs() -> Vec<f64> {
     interface::Outputs::VRS
         .iter()
-        .map(|&vr| {
-            interface::variable(brake_pressure_servo_valve::fmi::variable::BaseType::Real, vr).unwrap().nominal.unwrap()
-        })
+        .map(|&vr| interface::variable(fmu_core::fmu::variable::BaseType::Real, vr).unwrap().nominal.unwrap())
         .collect()
 }
 

@@ -13,7 +13,7 @@ mod harness;
 use std::ffi::c_char;
 use std::ptr::null_mut;
 
-use brake_pressure_servo_valve::fmi::serialize::FORMAT_VERSION;
+use fmu_core::fmu::serialize::FORMAT_VERSION;
 use harness::*;
 
 /// A random but valid scenario, left in one of the reachable states (not error).

@@ -8,7 +8,7 @@
 //! size is allocated). [`Codec`] is a value that writes and reads itself, and
 //! [`codec_struct!`](crate::codec_struct) declares a struct whose fields are encoded in
 //! the order they are declared, so that each field is named once for its type, its copy
-//! and its bytes. Framing (magic, version, checksum) is [`crate::fmi::serialize`]'s.
+//! and its bytes. Framing (magic, version, checksum) is [`crate::fmu::serialize`]'s.
 
 use nalgebra::Complex;
 

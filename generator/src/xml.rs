@@ -267,7 +267,7 @@ fn model_structure(x: &mut String, model: &Model) {
     x.push_str("    </InitialUnknowns>\n  </ModelStructure>\n</fmiModelDescription>\n");
 }
 
-/// Must match the categories the FMI layer logs under (`crate::fmi::logger::Category`).
+/// Must match the categories the FMI layer logs under (`fmu_core::fmu::logger::Category`).
 pub(crate) const LOG_CATEGORIES: [(&str, &str); 7] = [
     ("logEvents", "a handful of messages per run: the experiment (start, stop, tolerance), state machine transitions, tunable parameters changed between steps, FMU states restored"),
     ("logCalls", "verbose: every call that succeeded, with its arguments and values, one message per call"),

@@ -178,7 +178,7 @@ macro_rules! export_fmi3 {
         pub mod fmi3_exports {
             #![allow(non_snake_case, unused_imports, clippy::missing_safety_doc, clippy::too_many_arguments)]
             use super::*;
-            use $crate::fmi::state_machine::Interface as I;
+            use $crate::fmu::Interface as I;
             use $crate::fmi3::ffi as F;
             use $crate::fmi3::ffi::sys as S;
             use $crate::fmi3::state_machine::Call as C;

@@ -8,7 +8,7 @@
 //! scheduled execution, configuration mode, per-element dependencies, variables of types
 //! it has none of) return fmi3Error with a message through the log callback.
 
-use std::ffi::{c_char, CStr};
+use std::ffi::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 pub use fmi_sys::fmi3 as sys;
@@ -16,33 +16,16 @@ pub use fmi_sys::fmi3 as sys;
 use super::instance::{Instance, Snapshot, StepEnd, ERROR, INSTANCE_TAG, OK, WARNING};
 use super::state_machine::Call;
 use super::Fmi3Model;
-use crate::fmi::ffi::{out, slice, slice_mut};
-use crate::fmi::handle;
-use crate::fmi::logger::Logger;
-use crate::fmi::state_machine::Interface;
+use crate::fmu::ffi::{guarded, string};
+pub use crate::fmu::ffi::{out, slice, slice_mut};
+use crate::fmu::handle;
+use crate::fmu::logger::Logger;
+use crate::fmu::Interface;
 
 mod exchange;
 mod values;
 pub use exchange::*;
 pub use values::*;
-
-unsafe fn string<'a>(s: sys::fmi3String) -> Option<&'a str> {
-    if s.is_null() {
-        None
-    } else {
-        CStr::from_ptr(s).to_str().ok()
-    }
-}
-
-fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
-    if let Some(s) = payload.downcast_ref::<&str>() {
-        (*s).to_string()
-    } else if let Some(s) = payload.downcast_ref::<String>() {
-        s.clone()
-    } else {
-        "panic".to_string()
-    }
-}
 
 /// Runs `f` on the instance behind `c` through [`Instance::run`]. A NULL or foreign
 /// pointer gives fmi3Error; a panic gives fmi3Error and leaves the instance in state Error.
@@ -58,14 +41,7 @@ pub unsafe fn with<M: Fmi3Model>(
     if p.is_null() || (*p).tag != INSTANCE_TAG {
         return ERROR;
     }
-    match catch_unwind(AssertUnwindSafe(|| (*p).run(call, f))) {
-        Ok(status) => status,
-        Err(payload) => {
-            let message = panic_message(payload.as_ref());
-            let _ = catch_unwind(AssertUnwindSafe(|| (*p).poison(call, &message)));
-            ERROR
-        }
-    }
+    guarded(p, ERROR, |inst| inst.run(call, f), |inst, message| inst.poison(call, message))
 }
 
 /// fmi3GetVersion.

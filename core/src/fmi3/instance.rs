@@ -8,10 +8,10 @@ use fmi_sys::fmi3 as sys;
 use super::state_machine::{may_set, Call, State};
 use super::variables::{check_count, elements, lookup, scalars, Element, Type};
 use super::Fmi3Model;
-use crate::fmi::logger::{number, Category, Logger};
-use crate::fmi::model::Failure;
-use crate::fmi::state_machine::Interface;
-use crate::fmi::variable::{Causality, Variability, VariableInfo};
+use crate::fmu::logger::{number, Category, Logger};
+use crate::fmu::model::Failure;
+use crate::fmu::variable::{Causality, Variability, VariableInfo};
+use crate::fmu::Interface;
 
 pub(crate) const OK: sys::fmi3Status = sys::fmi3Status_fmi3OK;
 pub(crate) const WARNING: sys::fmi3Status = sys::fmi3Status_fmi3Warning;
@@ -36,15 +36,15 @@ pub struct Instance<M: Fmi3Model> {
 }
 
 /// A saved FMU state (the `fmi3FMUState`): a deep copy of everything that evolves. The
-/// importer gets it as a pointer that [`handle`](crate::fmi::handle) registers.
+/// importer gets it as a pointer that [`handle`](crate::fmu::handle) registers.
 #[derive(Clone)]
 pub struct Snapshot<M> {
     state: State,
     model: M,
 }
 
-impl<M> crate::fmi::handle::Handle for Snapshot<M> {
-    const KIND: crate::fmi::handle::Kind = crate::fmi::handle::Kind::Fmi3;
+impl<M> crate::fmu::handle::Handle for Snapshot<M> {
+    const KIND: crate::fmu::handle::Kind = crate::fmu::handle::Kind::Fmi3;
     const NAME: &'static str = "FMUState";
 }
 
@@ -115,7 +115,7 @@ impl<M: Fmi3Model> Instance<M> {
     }
 
     /// fmi3EnterInitializationMode: the start time, and a defined tolerance for the model
-    /// to use ([`FmuModel::set_tolerance`](crate::fmi::FmuModel::set_tolerance) says how).
+    /// to use ([`FmuModel::set_tolerance`](crate::fmu::FmuModel::set_tolerance) says how).
     /// Nothing changes on `Err`.
     pub fn enter_initialization_mode(
         &mut self,

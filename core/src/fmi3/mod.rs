@@ -14,7 +14,7 @@ pub mod variables;
 
 pub use instance::Instance;
 
-use crate::fmi::{Exported, FmuModel, OdeFmu};
+use crate::fmu::{Exported, FmuModel, OdeFmu};
 
 /// What FMI 3.0 needs to know of a model beyond what FMI 2.0 does: how its variables are
 /// numbered in the FMI 3.0 model description.

@@ -7,8 +7,8 @@
 //! entered: the FMU has no structural parameters, no clocks, no event mode in co-simulation
 //! and no intermediate update, so the functions legal only there are refused by the check.
 
-use crate::fmi::state_machine::Interface;
-use crate::fmi::variable::{Causality, Variability, VariableInfo};
+use crate::fmu::variable::{Causality, Variability, VariableInfo};
+use crate::fmu::Interface;
 
 /// An instance state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

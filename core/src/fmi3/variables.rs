@@ -4,7 +4,7 @@
 //! variables of the same model ([`FmuModel::variable`]), which the model is called with.
 
 use super::Fmi3Model;
-use crate::fmi::variable::{BaseType, VariableInfo};
+use crate::fmu::variable::{BaseType, VariableInfo};
 
 /// The FMI 3.0 types of the model's variables and the functions they go through.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -8,9 +8,9 @@
 use fmi_sys::fmi3 as sys;
 
 use super::{Instance, OK};
-use crate::fmi::variable::{BaseType, Causality};
 use crate::fmi3::variables::scalars;
 use crate::fmi3::Fmi3Model;
+use crate::fmu::variable::{BaseType, Causality};
 
 impl<M: Fmi3Model> Instance<M> {
     /// The FMI 2.0 value references of `unknowns` and `knowns`, after checking that the

@@ -7,9 +7,9 @@
 use fmi_sys::fmi3 as sys;
 
 use super::{Instance, DISCARD, OK};
-use crate::fmi::logger::number;
 use crate::fmi3::state_machine::State;
 use crate::fmi3::Fmi3Model;
+use crate::fmu::logger::number;
 
 /// What fmi3UpdateDiscreteStates reports: nothing to do, as the model has no events; the
 /// values of the continuous states count as changed where an input jumped across the event.

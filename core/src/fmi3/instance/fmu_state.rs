@@ -5,11 +5,11 @@
 use fmi_sys::fmi3 as sys;
 
 use super::{Instance, Snapshot, OK, PAYLOAD_MARK};
-use crate::fmi::logger::number;
-use crate::fmi::serialize::{self, Put, Reader};
-use crate::fmi::state_machine::Interface;
 use crate::fmi3::state_machine::State;
 use crate::fmi3::Fmi3Model;
+use crate::fmu::logger::number;
+use crate::fmu::serialize::{self, Put, Reader};
+use crate::fmu::Interface;
 
 impl<M: Fmi3Model> Instance<M> {
     /// fmi3GetFMUState.

@@ -7,8 +7,8 @@
 //! derivatives 0.
 
 use super::{position, Point};
-use crate::fmi::exported::Exported;
-use crate::fmi::variable::{BaseType, Causality, VariableInfo};
+use crate::fmu::exported::Exported;
+use crate::fmu::variable::{BaseType, Causality, VariableInfo};
 use crate::simulation::{Model, Signals};
 
 /// The state vector and its time derivative at one instant, for reading local variables.

@@ -7,17 +7,18 @@
 //! [`Instance::run`]) the state, then its pointer arguments, and catches any panic so
 //! that none crosses the ABI.
 
-use std::any::Any;
-use std::ffi::{c_char, CStr};
+use std::ffi::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 pub use fmi_sys::fmi2 as sys;
 
-use super::handle;
 use super::instance::{Instance, Snapshot, INSTANCE_TAG};
-use super::logger::Logger;
-use super::model::FmuModel;
 use super::state_machine::{Call, Interface};
+use crate::fmu::ffi::{guarded, string};
+pub use crate::fmu::ffi::{out, slice, slice_mut};
+use crate::fmu::handle;
+use crate::fmu::logger::Logger;
+use crate::fmu::model::FmuModel;
 
 mod exchange;
 pub use exchange::*;
@@ -25,60 +26,6 @@ pub use exchange::*;
 const OK: sys::fmi2Status = sys::fmi2Status_fmi2OK;
 const WARNING: sys::fmi2Status = sys::fmi2Status_fmi2Warning;
 const ERROR: sys::fmi2Status = sys::fmi2Status_fmi2Error;
-
-/// `ptr[..n]`; `ptr` may be NULL when `n` is 0.
-///
-/// # Safety
-/// Unless NULL, `ptr` points to `n` valid values.
-pub unsafe fn slice<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T], String> {
-    if n == 0 {
-        Ok(&[])
-    } else if ptr.is_null() {
-        Err(format!("{what} is NULL"))
-    } else {
-        Ok(std::slice::from_raw_parts(ptr, n))
-    }
-}
-
-/// `ptr[..n]`, writable; `ptr` may be NULL when `n` is 0.
-///
-/// # Safety
-/// Unless NULL, `ptr` points to `n` writable values.
-pub unsafe fn slice_mut<'a, T>(ptr: *mut T, n: usize, what: &str) -> Result<&'a mut [T], String> {
-    if n == 0 {
-        Ok(&mut [])
-    } else if ptr.is_null() {
-        Err(format!("{what} is NULL"))
-    } else {
-        Ok(std::slice::from_raw_parts_mut(ptr, n))
-    }
-}
-
-/// `*ptr`, writable.
-///
-/// # Safety
-/// Unless NULL, `ptr` points to a writable value.
-pub unsafe fn out<'a, T>(ptr: *mut T, what: &str) -> Result<&'a mut T, String> {
-    ptr.as_mut().ok_or_else(|| format!("{what} is NULL"))
-}
-
-unsafe fn string<'a>(s: sys::fmi2String) -> Option<&'a str> {
-    if s.is_null() {
-        None
-    } else {
-        CStr::from_ptr(s).to_str().ok()
-    }
-}
-
-fn panic_message(payload: &(dyn Any + Send)) -> String {
-    if let Some(s) = payload.downcast_ref::<&str>() {
-        (*s).to_string()
-    } else if let Some(s) = payload.downcast_ref::<String>() {
-        s.clone()
-    } else {
-        "panic".to_string()
-    }
-}
 
 /// Runs `f` on the instance behind `c` through [`Instance::run`]. A NULL or foreign
 /// pointer gives fmi2Error; a panic gives fmi2Error and leaves the instance in state Error.
@@ -94,14 +41,7 @@ pub unsafe fn with<M: FmuModel>(
     if p.is_null() || (*p).tag != INSTANCE_TAG {
         return ERROR;
     }
-    match catch_unwind(AssertUnwindSafe(|| (*p).run(call, f))) {
-        Ok(status) => status,
-        Err(payload) => {
-            let message = panic_message(payload.as_ref());
-            let _ = catch_unwind(AssertUnwindSafe(|| (*p).poison(call, &message)));
-            ERROR
-        }
-    }
+    guarded(p, ERROR, |inst| inst.run(call, f), |inst, message| inst.poison(call, message))
 }
 
 /// fmi2GetTypesPlatform.

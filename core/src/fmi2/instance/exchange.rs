@@ -10,9 +10,9 @@
 use fmi_sys::fmi2 as sys;
 
 use super::{finite, Instance, OK};
-use crate::fmi::logger::number;
-use crate::fmi::model::FmuModel;
-use crate::fmi::state_machine::State;
+use crate::fmi2::state_machine::State;
+use crate::fmu::logger::number;
+use crate::fmu::model::FmuModel;
 
 const DISCARD: sys::fmi2Status = sys::fmi2Status_fmi2Discard;
 

@@ -2,7 +2,7 @@
 //! value references, finiteness, bounds) before it reaches these methods, so an
 //! implementation only maps value references to its data and runs its equations.
 
-use super::state_machine::Interface;
+use super::interface::Interface;
 use super::variable::{BaseType, VariableInfo};
 use crate::simulation::SimError;
 

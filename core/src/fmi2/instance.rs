@@ -5,11 +5,11 @@
 
 use fmi_sys::fmi2 as sys;
 
-use super::logger::{number, quantity, Category, Logger};
-use super::model::{Failure, FmuModel};
-use super::serialize::{self, Put, Reader};
 use super::state_machine::{may_set, Call, Interface, State};
-use super::variable::{BaseType, Causality, Variability, VariableInfo};
+use crate::fmu::logger::{number, quantity, Category, Logger};
+use crate::fmu::model::{Failure, FmuModel};
+use crate::fmu::serialize::{self, Put, Reader};
+use crate::fmu::variable::{BaseType, Causality, Variability, VariableInfo};
 
 const OK: sys::fmi2Status = sys::fmi2Status_fmi2OK;
 const WARNING: sys::fmi2Status = sys::fmi2Status_fmi2Warning;
@@ -34,15 +34,15 @@ pub struct Instance<M: FmuModel> {
 }
 
 /// A saved FMU state (the `fmi2FMUstate`): a deep copy of everything that evolves. The
-/// importer gets it as a pointer that [`handle`](super::handle) registers.
+/// importer gets it as a pointer that [`handle`](crate::fmu::handle) registers.
 #[derive(Clone)]
 pub struct Snapshot<M> {
     state: State,
     model: M,
 }
 
-impl<M> super::handle::Handle for Snapshot<M> {
-    const KIND: super::handle::Kind = super::handle::Kind::Fmi2;
+impl<M> crate::fmu::handle::Handle for Snapshot<M> {
+    const KIND: crate::fmu::handle::Kind = crate::fmu::handle::Kind::Fmi2;
     const NAME: &'static str = "FMUstate";
 }
 
@@ -177,7 +177,7 @@ impl<M: FmuModel> Instance<M> {
     /// initial state; then Event Mode (Model Exchange) or StepComplete (co-simulation).
     pub fn exit_initialization_mode(&mut self) -> Result<sys::fmi2Status, String> {
         self.model.initialize(self.interface)?;
-        self.state = self.interface.initialized();
+        self.state = State::initialized(self.interface);
         self.event(|| {
             format!(
                 "fmi2ExitInitializationMode: initialized for {} at time {} s",

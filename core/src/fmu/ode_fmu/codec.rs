@@ -4,9 +4,9 @@
 
 use super::{Continuous, OdeFmu, Phase};
 use crate::codec::{Put, Reader};
-use crate::fmi::exported::{Exported, ParameterTable};
-use crate::fmi::model::FmuModel;
-use crate::fmi::variable::{BaseType, Causality, VariableInfo};
+use crate::fmu::exported::{Exported, ParameterTable};
+use crate::fmu::model::FmuModel;
+use crate::fmu::variable::{BaseType, Causality, VariableInfo};
 use crate::simulation::{Model, Signals, Simulation};
 
 const SETUP: u8 = 0;

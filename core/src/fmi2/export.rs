@@ -9,9 +9,9 @@ macro_rules! export_fmi2 {
     ($model:ty) => {
         $crate::export_fmi2!(@fns $model;
             fmi2GetTypesPlatform: fmi2GetTypesPlatformTYPE () -> *const ::std::ffi::c_char
-                => { $crate::fmi::ffi::types_platform() };
+                => { $crate::fmi2::ffi::types_platform() };
             fmi2GetVersion: fmi2GetVersionTYPE () -> *const ::std::ffi::c_char
-                => { $crate::fmi::ffi::version() };
+                => { $crate::fmi2::ffi::version() };
             fmi2SetDebugLogging: fmi2SetDebugLoggingTYPE (c: S::fmi2Component, on: S::fmi2Boolean, n: usize, categories: *const S::fmi2String) -> S::fmi2Status
                 => { F::set_debug_logging::<$model>(c, on, n, categories) };
             fmi2Instantiate: fmi2InstantiateTYPE (name: S::fmi2String, fmu_type: S::fmi2Type, guid: S::fmi2String, resources: S::fmi2String,
@@ -106,9 +106,9 @@ macro_rules! export_fmi2 {
         pub mod fmi2_exports {
             #![allow(non_snake_case, unused_imports, clippy::missing_safety_doc)]
             use super::*;
-            use $crate::fmi::ffi as F;
-            use $crate::fmi::ffi::sys as S;
-            use $crate::fmi::state_machine::Call as C;
+            use $crate::fmi2::ffi as F;
+            use $crate::fmi2::ffi::sys as S;
+            use $crate::fmi2::state_machine::Call as C;
             $(
                 #[doc = concat!("FMI 2.0 `", stringify!($name), "`.")]
                 #[no_mangle]

@@ -11,9 +11,9 @@ mod exchange;
 mod states;
 
 use super::exported::{Exported, ParameterTable};
+use super::interface::Interface;
 use super::logger::{number, quantity};
 use super::model::{Failure, FmuModel};
-use super::state_machine::Interface;
 use super::variable::{BaseType, Causality, VariableInfo};
 use crate::simulation::{Cause, Model, Signals, SimError, Simulation};
 use crate::solver::SolverError;

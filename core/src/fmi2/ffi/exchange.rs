@@ -2,9 +2,9 @@
 //! instance pointer, state, pointer arguments, and no panic across the ABI.
 
 use super::{out, slice, slice_mut, sys, with};
-use crate::fmi::instance::exchange::EventInfo;
-use crate::fmi::model::FmuModel;
-use crate::fmi::state_machine::Call;
+use crate::fmi2::instance::exchange::EventInfo;
+use crate::fmi2::state_machine::Call;
+use crate::fmu::model::FmuModel;
 
 /// fmi2NewDiscreteStates.
 ///

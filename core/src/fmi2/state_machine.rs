@@ -4,7 +4,7 @@
 //! in the states of its own), functions of one interface are refused by instances of the
 //! other, and every call is checked before anything else.
 
-use super::variable::{Causality, Variability, VariableInfo};
+use crate::fmu::variable::{Causality, Variability, VariableInfo};
 
 /// An instance state. `StepInProgress` and `StepCanceled` are never entered: `fmi2DoStep`
 /// is synchronous.
@@ -35,27 +35,12 @@ pub enum State {
     ContinuousTimeMode = 1 << 10,
 }
 
-/// The interface an instance was instantiated for (fmi2Instantiate's `fmuType`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Interface {
-    /// The importer integrates (fmi2ModelExchange).
-    ModelExchange,
-    /// The FMU integrates between communication points (fmi2CoSimulation).
-    CoSimulation,
-}
+pub use crate::fmu::Interface;
 
-impl Interface {
-    /// "Model Exchange", "co-simulation".
-    pub fn name(self) -> &'static str {
-        match self {
-            Interface::ModelExchange => "Model Exchange",
-            Interface::CoSimulation => "co-simulation",
-        }
-    }
-
-    /// The state fmi2ExitInitializationMode leads to.
-    pub fn initialized(self) -> State {
-        match self {
+impl State {
+    /// The state fmi2ExitInitializationMode leads to for `interface`.
+    pub fn initialized(interface: Interface) -> State {
+        match interface {
             Interface::ModelExchange => State::EventMode,
             Interface::CoSimulation => State::StepComplete,
         }

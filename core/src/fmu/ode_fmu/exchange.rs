@@ -5,7 +5,7 @@
 //! whatever value the importer integrates there.
 
 use super::{Continuous, OdeFmu, Phase};
-use crate::fmi::exported::Exported;
+use crate::fmu::exported::Exported;
 
 impl<M: Exported> OdeFmu<M> {
     /// The Model Exchange state, once initialized for it.
