@@ -22,7 +22,7 @@ from scipy.integrate import solve_ivp
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(1, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from fmpy_inputs import input_signal  # noqa: E402
+from fmpy_inputs import input_signal, simulate_fmu_interpolated  # noqa: E402
 from model import REPO, Model, read_inputs  # noqa: E402
 
 FMU = os.environ.get("BPSV_FMU", os.path.join(REPO, "target", "fmu", "BrakePressureServoValve.fmu"))
@@ -37,7 +37,7 @@ EXPERIMENTS = {
     "step40": [(0.0, 0.0), (0.2, 0.0), (0.2, 0.04), (3.0, 0.04)],
     "ramp40": [(0.0, 0.0), (1.5, 0.04), (3.0, 0.04), (4.5, 0.0), (5.0, 0.0)],
 }
-OUTPUTS = ["p_brake", "p_return", "x_spool", "p_pilot"]
+OUTPUTS = ["p_brake", "p_return", "x_spool", "p_pilot"]  # the columns of the table printed by main()
 Corners = Sequence[tuple[float, float]]
 
 
@@ -110,43 +110,54 @@ def simulate_scipy(
         stats["njev"] += sol.njev
         stats["nlu"] += sol.nlu
     stats["wall"] = time.perf_counter() - wall
-    out = m.outputs(states)
-    return grid, {k: np.asarray(out[k]) for k in OUTPUTS}, stats
+    out = m.outputs(states, P_SUPPLY)
+    return grid, {k: np.asarray(v) for k, v in out.items()}, stats
+
+
+def fmu_outputs(fmu: str = FMU) -> list[str]:
+    """The names of every output in the FMU's model description."""
+    from fmpy import read_model_description
+
+    return [v.name for v in read_model_description(fmu).modelVariables if v.causality == "output"]
 
 
 def simulate_fmu(
     valve: int, experiment: str, fmu: str = FMU, start_values: dict[str, float] | None = None
 ) -> tuple[np.ndarray, float]:
-    """The experiment through the FMU with fmpy (CoSimulation, 1 ms output interval)."""
-    from fmpy import simulate_fmu as fmpy_simulate
-
+    """The experiment through the FMU with fmpy (CoSimulation, 1 ms output interval),
+    recording every output of its model description. The input's derivative is set at
+    every communication point (fmpy_inputs.py), so the FMU follows the ramp itself, not
+    fmpy's staircase of it: the input both models see is the same."""
     points = EXPERIMENTS[experiment]
     wall = time.perf_counter()
-    r = fmpy_simulate(
+    r = simulate_fmu_interpolated(
         fmu,
         fmi_type="CoSimulation",
         input=input_signal(fmu, points, p_supply=P_SUPPLY),
         start_values={"valve": valve, **(start_values or {})},
-        output=OUTPUTS,
+        output=fmu_outputs(fmu),
         stop_time=points[-1][0],
         output_interval=DT,
     )
     return r, time.perf_counter() - wall
 
 
-def compare(
-    grid: np.ndarray, ref: dict[str, np.ndarray], fmu_result: np.ndarray, name: str = "p_brake"
-) -> tuple[float, float, float, float]:
-    """Deviation of the FMU from the scipy model at every FMU output sample, in percent of
-    the experiment's range (of the scipy p_brake). Returns (worst %, time of worst, range)."""
+def deviations(
+    grid: np.ndarray, ref: dict[str, np.ndarray], fmu_result: np.ndarray
+) -> dict[str, tuple[float, float, float]]:
+    """The worst deviation of every output the scipy model computes from the FMU's, over
+    every FMU output sample, as a fraction of that output's range in the scipy run:
+    {name: (worst fraction, time of the worst, range)}."""
     t = fmu_result["time"]
     k = np.rint(t / DT).astype(int)
     assert np.allclose(t, k * DT, rtol=0, atol=1e-9), "FMU samples off the 1 ms grid"
-    rng = float(np.ptp(ref["p_brake"]))
-    dev = np.asarray(fmu_result[name]) - ref[name][k]
-    scale = rng if name == "p_brake" else float(np.max(np.abs(ref[name])))
-    j = int(np.argmax(np.abs(dev)))
-    return 100.0 * abs(dev[j]) / scale, float(t[j]), scale, float(dev[j])
+    out = {}
+    for name, r in ref.items():
+        scale = float(np.ptp(r))
+        dev = np.abs(np.asarray(fmu_result[name]) - r[k])
+        j = int(np.argmax(dev))
+        out[name] = (float(dev[j]) / scale, float(t[j]), scale)
+    return out
 
 
 def main() -> None:
@@ -159,19 +170,20 @@ def main() -> None:
     sv = {} if args.fmu_rtol is None else {"solver.rtol": args.fmu_rtol}
     print(f"scipy Radau rtol {args.rtol:g}, atol {args.rtol:g} x nominal, input "
           f"{'held over 1 ms steps' if args.hold else 'exact'}; FMU {args.fmu} {sv}\n")
-    print("| experiment | valve | range p_brake [MPa] | worst |dp_brake| [% of range] | at t [s] | "
-          "worst p_return [% of max] | worst x_spool [% of max] | worst p_pilot [% of max] | scipy [s] | nfev "
-          "| FMU [s] |")
-    print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
-    for exp in EXPERIMENTS:
-        for valve, vname in VALVES.items():
-            grid, ref, st = simulate_scipy(valve, exp, rtol=args.rtol, hold=args.hold)
-            r, fmu_wall = simulate_fmu(valve, exp, args.fmu, sv)
-            w, tw, rng, _ = compare(grid, ref, r)
-            others = [compare(grid, ref, r, n)[0] for n in ("p_return", "x_spool", "p_pilot")]
-            print(f"| {exp} | {vname} | {rng / 1e6:.3f} | {w:.2e} | {tw:.3f} | "
-                  + " | ".join(f"{o:.2e}" for o in others)
-                  + f" | {st['wall']:.1f} | {st['nfev']} | {fmu_wall:.2f} |", flush=True)
+    runs = [(exp, valve) for exp in EXPERIMENTS for valve in VALVES]
+    table: dict[str, list[str]] = {}
+    for exp, valve in runs:
+        grid, ref, st = simulate_scipy(valve, exp, rtol=args.rtol, hold=args.hold)
+        r, fmu_wall = simulate_fmu(valve, exp, args.fmu, sv)
+        print(f"{exp} {VALVES[valve]}: scipy {st['wall']:.1f} s ({st['nfev']} evaluations), FMU {fmu_wall:.2f} s",
+              flush=True)
+        for name, (w, _, rng) in deviations(grid, ref, r).items():
+            table.setdefault(name, []).append(f"{w:.2e} of {rng:.3g}")
+    print("\nworst |FMU - scipy| / range of the output in the run\n")
+    print("| output | " + " | ".join(f"{e} {VALVES[v]}" for e, v in runs) + " |")
+    print("|---|" + "---:|" * len(runs))
+    for name, cells in table.items():
+        print(f"| {name} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":

@@ -474,9 +474,25 @@ class Model:
                 J[rows, j] = d[rows] / (2.0 * h[j])
         return J
 
-    def outputs(self, x: np.ndarray) -> dict[str, np.ndarray]:
-        """The FMU's outputs compared here, from a state (or an array of states, n x m)."""
+    def flows(self, x: Sequence[float] | np.ndarray, ps: float) -> tuple[float, float, float]:
+        """(Q_brake, Q_relief, Q_supply) at one state: the load flow QL = Q_PB - Q_BH into
+        port B (Eq 7), the cone flow Qa to tank (Eq 10-11) and what the supply gives, the
+        P1->B edge and the jet nozzle (Eq 16): the only two paths from port P (MODEL.md,
+        "System and states")."""
+        p = self.p
+        xv, pB, pH, xj, pin = x[3], x[self.i_pb0], x[self.i_pr0], x[7], x[self.i_prelief]
+        W, u, Cd, dptr = p["spool.W"], p["spool.underlap"], p["spool.Cd"], p["spool.dp_tr"]
+        Q_PB = Cd * W * pos(u + xv, EPS_OPENING) * self.sq * turbulent(ps - pB, dptr)
+        Q_BH = Cd * W * pos(u - xv, EPS_OPENING) * self.sq * turbulent(pB - pH, dptr)
+        return Q_PB - Q_BH, self.relief_flow(xj, pin), Q_PB + self.nozzle_flow(ps, pH)
+
+    def outputs(self, x: np.ndarray, ps: float | None = None) -> dict[str, np.ndarray]:
+        """The FMU's outputs, from a state (or an array of states, n x m); the flows need
+        the supply pressure `ps` (default: the start value of the input p_supply)."""
         x = np.asarray(x)
+        ps = read_inputs()["p_supply"] if ps is None else ps
+        cols = x.reshape(self.n, -1).T
+        q = np.array([self.flows(c, ps) for c in cols]).T.reshape((3,) + x.shape[1:])
         return {
             "p_brake": x[self.i_pbrake],
             "p_port_B": x[self.i_pb0],
@@ -486,7 +502,11 @@ class Model:
             "x_spool": x[3],
             "theta": x[0],
             "y_piston": x[5],
+            "v_piston": x[6],
+            "Q_brake": q[0],
+            "Q_relief": q[1],
             "x_relief": x[7],
+            "Q_supply": q[2],
         }
 
     # -- initial state ---------------------------------------------------------------------
