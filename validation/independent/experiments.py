@@ -37,7 +37,6 @@ EXPERIMENTS = {
     "step40": [(0.0, 0.0), (0.2, 0.0), (0.2, 0.04), (3.0, 0.04)],
     "ramp40": [(0.0, 0.0), (1.5, 0.04), (3.0, 0.04), (4.5, 0.0), (5.0, 0.0)],
 }
-OUTPUTS = ["p_brake", "p_return", "x_spool", "p_pilot"]  # the columns of the table printed by main()
 Corners = Sequence[tuple[float, float]]
 
 
