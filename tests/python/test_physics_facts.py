@@ -1,0 +1,261 @@
+"""Physics facts computed here from the parameters (the start values of the FMU's model
+description) by formulas written in this file, not by calling a model, and compared with
+the FMU through fmpy: its outputs, its equilibria, its state derivatives at states set
+through Model Exchange, and its linearisation (fmi2GetDirectionalDerivative). Each test
+states the agreement measured and its bound (about ten times it, or the formula's known
+approximation). validation/PHYSICS-FACTS.md explains each fact and its source.
+
+The FMU is built by `cargo xtask fmu`; its path is $BPSV_FMU or
+target/fmu/BrakePressureServoValve.fmu.
+"""
+
+import ctypes
+import math
+import os
+import shutil
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Model, FMU2Slave
+from scipy.optimize import brentq, newton
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+FMU = os.environ.get("BPSV_FMU", os.path.join(REPO, "target", "fmu", "BrakePressureServoValve.fmu"))
+TSBPSV, PROTOTYPE = 1, 2
+
+
+@pytest.fixture(scope="module")
+def md():
+    assert os.path.isfile(FMU), f"{FMU} is missing: build it with `cargo xtask fmu`"
+    return read_model_description(FMU)
+
+
+@pytest.fixture(scope="module")
+def unzipped(md):
+    d = extract(FMU)
+    yield d
+    shutil.rmtree(d, ignore_errors=True)
+
+
+@pytest.fixture(scope="module")
+def par(md):
+    """{name: start value} of every parameter of the model description."""
+    out = {}
+    for v in md.modelVariables:
+        if v.causality == "parameter":
+            out[v.name] = float(v.start) if v.type == "Real" else int(v.start)
+    return out
+
+
+def vrs(md) -> dict[str, int]:
+    return {v.name: v.valueReference for v in md.modelVariables}
+
+
+def started(md, unzipped, current, valve=TSBPSV, segments=4, me=False):
+    """An instance initialised in the equilibrium at `current` (15 MPa supply)."""
+    cls = FMU2Model if me else FMU2Slave
+    ident = (md.modelExchange if me else md.coSimulation).modelIdentifier
+    s = cls(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=ident, instanceName="facts")
+    vr = vrs(md)
+    s.instantiate()
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.setInteger([vr["valve"], vr["brake_line.segments"], vr["return_line.segments"]], [valve, segments, segments])
+    s.setReal([vr["current"]], [current])
+    s.exitInitializationMode()
+    if me:
+        s.enterContinuousTimeMode()
+    return s
+
+
+def freed(s) -> None:
+    s.terminate()
+    s.freeInstance()
+
+
+def jacobian(md, s, names: list[str]) -> np.ndarray:
+    """d der(x_i) / d x_j for the states `names`, column by column."""
+    vr, der = vrs(md), {v.derivative.name: v.name for v in md.modelVariables if v.derivative is not None}
+    rows = [vr[der[n]] for n in names]
+    return np.array([s.getDirectionalDerivative(rows, [vr[n]], [1.0]) for n in names]).T
+
+
+def active_states(md, segments=4) -> list[str]:
+    """The states in use with `segments` segments per line (MODEL.md, 'System and states')."""
+    names = [v.name for v in md.modelVariables if v.causality == "local" and v.derivative is None]
+
+    def used(n: str) -> bool:
+        if "_line." not in n:
+            return True
+        k = int(n.split("[")[1][:-1])
+        return k <= segments if ".p[" in n else 1 <= k <= segments
+
+    return [n for n in names if used(n)]
+
+
+def bulk_modulus(par, p: float) -> float:
+    """1/c(p) of the oil with entrained air (MODEL.md, 'Air release and cavitation')."""
+    a, n = par["oil.air_fraction"], par["oil.polytropic_index"]
+    z0 = par["oil.p_atm"] - par["oil.p_vapour"]
+    z = p + z0
+    return 1.0 / ((1.0 - a) / par["oil.beta"] + a / (n * z) * (z0 / z) ** (1.0 / n))
+
+
+# --- Eq 18 and Eq 19: the static pressure gain -------------------------------------------
+
+
+def gain_formula(par, valve: int, i: float) -> float:
+    """d pb / d i of Eq 18 (TSBPSV) or Eq 19 (prototype) with the spool at null: the
+    armature's static angle (Eq 1-2), the blocked pilot pressure kq*r*theta/kc (Eq 3-4),
+    times the slopes of the current's and the jet's saturation (MODEL.md)."""
+    s_i = (i / (1.5 * par["torque_motor.i_max"])) ** 8
+    die = (1.0 + s_i) ** -1.125  # d/di of i/(1 + (i/1.5 i_max)^8)^(1/8)
+    ie = i / (1.0 + s_i) ** 0.125
+    kq, kc, r = par["jet_pipe.kq"], par["jet_pipe.kc"], par["jet_pipe.r"]
+    stiff = par["torque_motor.Ka"] - par["torque_motor.Km"]
+    kfg, rf = par["prototype.Kfg"], par["prototype.r_f"]
+    if valve == PROTOTYPE:
+        stiff += kfg * rf * rf
+    dtheta = par["torque_motor.Kt"] * die / stiff
+    z = kq * r * par["torque_motor.Kt"] * ie / stiff
+    s_j = (z / (kc * par["jet_pipe.recovery"] * 15e6)) ** 8
+    dpl = kq * r / kc * (1.0 + s_j) ** -1.125 * dtheta
+    if valve == TSBPSV:
+        return par["spool.A1"] / par["spool.A2"] * dpl
+    return (par["spool.A1"] * dpl - kfg * rf * dtheta) / par["prototype.Ac"]
+
+
+@pytest.mark.parametrize(
+    "valve, current, bound",
+    # measured (FMU / formula - 1): TSBPSV 20 mA -0.69 %, 40 mA -1.37 %; prototype
+    # -0.21 %, -0.27 %. Eq 18/19 at null leave out the spool's steady opening (it feeds
+    # the leakage Cb*pb, so it grows with pb, and K*xv with it) and the flow force of the
+    # open edge; in the level these are 0.40 % and 0.67 % of pb for the TSBPSV
+    # (test_independent.py evaluates them), twice that in the slope. Bounds: the
+    # approximation's error, 1.5 % and 3 %; 0.5 % for the prototype (its Ac is larger
+    # relative to the neglected forces).
+    [(TSBPSV, 0.02, 0.015), (TSBPSV, 0.04, 0.03), (PROTOTYPE, 0.02, 0.005), (PROTOTYPE, 0.04, 0.005)],
+)
+def test_static_pressure_gain_of_eq_18_19(md, unzipped, par, valve, current, bound):
+    """D - C A^-1 B from the current to p_brake, the FMU's linearisation in its equilibrium."""
+    vr = vrs(md)
+    s = started(md, unzipped, current, valve)
+    try:
+        names = active_states(md)
+        a = jacobian(md, s, names)
+        rows = [vr[f"der({n})"] for n in names]
+        b = np.array(s.getDirectionalDerivative(rows, [vr["current"]], [1.0]))
+        c = np.array([s.getDirectionalDerivative([vr["p_brake"]], [vr[n]], [1.0])[0] for n in names])
+        d = s.getDirectionalDerivative([vr["p_brake"]], [vr["current"]], [1.0])[0]
+        gain = d - c @ np.linalg.solve(a, b)
+    finally:
+        freed(s)
+    assert gain == pytest.approx(gain_formula(par, valve, current), rel=bound)
+
+
+# --- Eq 1-4: torque motor and jet pipe, small signal --------------------------------------
+
+
+def nearest(eigs: np.ndarray, target: complex) -> complex:
+    return complex(eigs[np.argmin(np.abs(eigs - target))])
+
+
+def test_torque_motor_and_jet_pipe_small_signal(md, unzipped, par):
+    """Eq 1-2 linearised: Ja s^2 + Ba s + (Ka - Km) = 0 (TSBPSV: no feedback spring, so the
+    armature's rows hold only theta and omega and its roots are eigenvalues of the whole
+    linearisation). Eq 3-4 with the spool (Eq 5) and the ports held: (s + beta kc/Vcv)
+    (Mv s^2 + Bv s + K_s) + beta A1^2/Vcv s = 0, K_s = K + k_f W (p_s - p_B) the spring and
+    the open edge's flow-force stiffness. Measured: armature roots within 1e-12 relative
+    (bound 1e-9); the pilot-spool pair within 1e-7 of the FMU's Jacobian block (bound
+    1e-5), and the whole linearisation's nearest mode 0.11 % in |lambda| and 1.0 % in
+    zeta from it (the port pressures do move; bounds 1 % and 10 %)."""
+    ja, ba, k = par["torque_motor.Ja"], par["torque_motor.Ba"], par["torque_motor.Ka"] - par["torque_motor.Km"]
+    wn, zeta = math.sqrt(k / ja), ba / (2.0 * math.sqrt(k * ja))  # 622 Hz, 1.16: overdamped
+    roots = [-wn * (zeta + math.sqrt(zeta * zeta - 1.0)), -wn * (zeta - math.sqrt(zeta * zeta - 1.0))]
+    s = started(md, unzipped, 0.04)
+    try:
+        names = active_states(md)
+        eigs = np.linalg.eigvals(jacobian(md, s, names))
+        block = ["jet_pipe.p_L", "spool.x", "spool.v"]
+        pilot = np.linalg.eigvals(jacobian(md, s, block))
+        p_b = s.getReal([vrs(md)["p_port_B"]])[0]
+    finally:
+        freed(s)
+    for r in roots:
+        assert nearest(eigs, r) == pytest.approx(r, rel=1e-9)
+    beta, kc, vcv, a1 = par["oil.beta"], par["jet_pipe.kc"], par["jet_pipe.Vcv"], par["spool.A1"]
+    kf = 2.0 * par["spool.Cd"] * par["spool.Cv"] * math.cos(par["spool.jet_angle"])
+    k_s = par["spool.K"] + kf * par["spool.W"] * (15e6 - p_b)
+    poly = np.polymul([1.0, beta * kc / vcv], [par["spool.Mv"], par["spool.Bv"], k_s]) + [0, 0, beta * a1**2 / vcv, 0]
+    pair = max(np.roots(poly), key=lambda z: z.imag)
+    assert nearest(pilot, pair) == pytest.approx(pair, rel=1e-5)
+    mode = nearest(eigs, pair)
+    assert abs(mode) == pytest.approx(abs(pair), rel=0.01)
+    assert -mode.real / abs(mode) == pytest.approx(-pair.real / abs(pair), rel=0.1)
+
+
+# --- Lines: wave speed and first resonance -------------------------------------------------
+
+
+def line_mode(par, line: str, p: float, g_end: float) -> complex:
+    """First mode of a lossless line (wave speed a from the oil law at pressure p) closed at
+    both ends by the volumes it connects to, the far end leaking with conductance g_end.
+    With the line's transfer matrix and the end admittances Y = j*omega*C + G (flow into
+    the end volume per pressure; Y0 at the valve's port, YL at the far end):
+    sin(th)/Zc - j (Y0 + YL) cos(th) + Zc Y0 YL sin(th) = 0, th = omega L / a, Zc = rho a/A.
+    Closed ends without volumes give the half wave a/2L; a large far volume (the actuator
+    chamber, 3.7 line volumes) turns it towards the quarter wave a/4L of an open end. The
+    root is sought from the quarter wave (brake line) or the half wave (return line).
+    Returns (lambda = j*omega, a)."""
+    k = bulk_modulus(par, p)
+    a = math.sqrt(k / par["oil.rho"])
+    area, length = math.pi * par[line + ".d"] ** 2 / 4.0, par[line + ".L"]
+    zc = par["oil.rho"] * a / area
+    v_far = par["actuator.Vgb"] - area * length if line == "brake_line" else par["relief_valve.Vh"]
+    c0, cl = par[line + ".V_port"] / k, v_far / k
+
+    def f(w: complex) -> complex:
+        th, y0, yl = w * length / a, 1j * w * c0, 1j * w * cl + g_end
+        return np.sin(th) / zc - 1j * (y0 + yl) * np.cos(th) + zc * y0 * yl * np.sin(th)
+
+    start = 2 * math.pi * a / (4 * length if line == "brake_line" else 2 * length)
+    return 1j * complex(newton(f, start + 0j, tol=1e-9, maxiter=200)), a
+
+
+def test_line_wave_speed_and_first_resonance(md, unzipped, par):
+    """Each line's block of the FMU's Jacobian at the 40 mA equilibrium (its node pressures
+    and segment flows; the valve's, the piston's and the relief valve's states held, so its
+    ends are the volumes they are, plus the conductances on the end nodes' diagonal) with
+    16 segments, against the distributed line of line_mode. The far-end conductances: the
+    actuator leakage Cb (Eq 8); at the relief valve the cone orifice dQa/dp = Qa/(2 p_in)
+    at a held lift (Eq 10) and the damping orifice Rc = pi delta^4/(128 mu l) to the held
+    control chamber (Eq 14-15). The brake line's damping is its wall friction, left out of
+    the formula. Measured: brake line 247.67 against 247.80 Hz (-0.05 %), return line
+    366.73 against 366.63 Hz (+0.03 %), its damping ratio 0.3094 against 0.3058 (+1.2 %);
+    bounds 0.5 % and 12 %. With 4 segments the lumping costs -0.9 % and -3.6 %."""
+    vr, seg = vrs(md), 16
+    s = started(md, unzipped, 0.04, segments=seg)
+    try:
+        names = active_states(md, seg)
+        out = dict(zip(["p_brake", "p_return", "p_relief", "Q_relief"],
+                       s.getReal([vr[n] for n in ["p_brake", "p_return", "p_relief", "Q_relief"]]), strict=True))
+        blocks = {ln: np.linalg.eigvals(jacobian(md, s, [n for n in names if n.startswith(ln + ".")]))
+                  for ln in ("brake_line", "return_line")}
+    finally:
+        freed(s)
+    mu = par["oil.rho"] * par["oil.nu"]
+    r_c = math.pi * par["relief_valve.delta"] ** 4 / (128.0 * mu * par["relief_valve.l"])
+    g_relief = out["Q_relief"] / (2.0 * out["p_relief"]) + r_c
+    for line, p, g, zeta_bound in [("brake_line", out["p_brake"], par["actuator.Cb"], None),
+                                   ("return_line", 0.5 * (out["p_return"] + out["p_relief"]), g_relief, 0.12)]:
+        lam, a = line_mode(par, line, p, g)
+        fmu = nearest(blocks[line], lam)
+        assert abs(fmu) == pytest.approx(abs(lam), rel=5e-3), f"{line}: a = {a:.1f} m/s"
+        if zeta_bound is not None:
+            assert -fmu.real / abs(fmu) == pytest.approx(-lam.real / abs(lam), rel=zeta_bound)
+        else:
+            assert 0 < -fmu.real / abs(fmu) < 0.02  # friction alone: zeta 0.009
+    # the wave speed itself: at 10 MPa within 0.4 % of the air-free sqrt(beta/rho) (Table 1's E)
+    assert math.sqrt(bulk_modulus(par, out["p_brake"]) / par["oil.rho"]) == pytest.approx(
+        math.sqrt(par["oil.beta"] / par["oil.rho"]), rel=4e-3)
