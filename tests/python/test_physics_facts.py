@@ -259,3 +259,97 @@ def test_line_wave_speed_and_first_resonance(md, unzipped, par):
     # the wave speed itself: at 10 MPa within 0.4 % of the air-free sqrt(beta/rho) (Table 1's E)
     assert math.sqrt(bulk_modulus(par, out["p_brake"]) / par["oil.rho"]) == pytest.approx(
         math.sqrt(par["oil.beta"] / par["oil.rho"]), rel=4e-3)
+
+
+# --- states set through Model Exchange ----------------------------------------------------
+
+
+class MeState:
+    """A Model Exchange instance in the 40 mA equilibrium whose states are set by name, and
+    whose derivatives and outputs are read at them."""
+
+    def __init__(self, md, unzipped) -> None:
+        self.md, self.vr = md, vrs(md)
+        self.s = started(md, unzipped, 0.04, me=True)
+        self.names = [v.name for v in md.modelVariables if v.causality == "local" and v.derivative is None]
+        self.x = np.zeros(len(self.names))
+        self.s.getContinuousStates(self.x.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), self.x.size)
+
+    def set(self, **states: float) -> None:
+        for n, v in states.items():
+            self.x[self.names.index(n.replace("__", "."))] = v
+        self.s.setContinuousStates(self.x.ctypes.data_as(ctypes.POINTER(ctypes.c_double)), self.x.size)
+
+    def get(self, name: str) -> float:
+        return self.s.getReal([self.vr[name]])[0]
+
+
+@pytest.fixture
+def me(md, unzipped):
+    m = MeState(md, unzipped)
+    yield m
+    freed(m.s)
+
+
+def relief_preload(par) -> float:
+    """x_j0 from the quiescent flow (MODEL.md, 'Preload'): the nozzle flow at p_ref into
+    p_set (Eq 16), the lift that passes it at p_set (Eq 10-11, square-root laws), Eq 13 at
+    rest with pcj = p_set."""
+    sq, p_set = math.sqrt(2.0 / par["oil.rho"]), par["relief_valve.p_set"]
+    q = par["jet_pipe.Cd_nozzle"] * math.pi / 4 * par["jet_pipe.d_nozzle"] ** 2 * sq * math.sqrt(
+        par["jet_pipe.p_ref"] - p_set)
+    x = brentq(lambda x: relief_flow(par, x, p_set) - q, 1e-9, par["relief_valve.x_max"], xtol=1e-15)
+    return (p_set * par["relief_valve.Aj"] - par["relief_valve.ks"] * x * p_set) / par["relief_valve.Kj"] - x
+
+
+def relief_flow(par, x: float, p: float) -> float:
+    """Eq 10-11: Cdj * pi (D - x sin(a) cos(a)) x sin(a) * sqrt(2 p / rho)."""
+    al = par["relief_valve.alpha"]
+    area = math.pi * (par["relief_valve.D"] - x * math.sin(al) * math.cos(al)) * x * math.sin(al)
+    return par["relief_valve.Cdj"] * area * math.sqrt(2.0 * p / par["oil.rho"])
+
+
+def test_relief_valve_cracking_pressure_and_flow_at_a_lift(me, par):
+    """Cracking: at a lift of 2 nm (off the seat's contact, whose onset is 1 nm) with the
+    inlet and control chamber at p, the cone's acceleration (Eq 13) changes sign at
+    p_crack = Kj x_j0 / Aj (less the 2 nm of spring and the flow force ks*x*p there,
+    5e-7 of it) and the pure square-root laws in x_j0, where the model takes the regularised
+    ones (3e-8 m, 4 Pa: validation/independent/README.md). Measured -4.9e-6 relative
+    (-2.9 Pa); bound 5e-5. Flow: at 0.2 mm lift and
+    1 MPa, Q_relief against Eq 10-11 with the square-root law (the laminar transition
+    dp_tr = 20 kPa takes (dp_tr/p)^2/4 = 1e-4 off it). Measured -1.0e-4; bound 1e-3."""
+    n_in = "return_line.p[4]"
+    p_crack = par["relief_valve.Kj"] * relief_preload(par) / par["relief_valve.Aj"]
+    acc = []
+    for p in (0.9 * p_crack, 1.1 * p_crack):
+        me.set(relief_valve__x=2e-9, relief_valve__v=0.0, relief_valve__p_cj=p, **{n_in.replace(".", "__"): p})
+        acc.append(me.get("der(relief_valve.v)"))
+    assert acc[0] < 0 < acc[1]
+    measured = 0.9 * p_crack + 0.2 * p_crack * acc[0] / (acc[0] - acc[1])  # linear in p
+    assert measured == pytest.approx(p_crack, rel=5e-5)
+    assert p_crack == pytest.approx(0.6e6 - 0.014e6, rel=0.01)  # 0.586 MPa: 14 kPa below p_set
+    me.set(relief_valve__x=0.2e-3, **{n_in.replace(".", "__"): 1e6})
+    assert me.get("Q_relief") == pytest.approx(relief_flow(par, 0.2e-3, 1e6), rel=1e-3)
+
+
+def test_steady_flow_force_on_the_metering_edge(me, par):
+    """Merritt (1967, 4.7): a jet through an edge opened x at pressure drop dp pulls the
+    edge shut with F = 2 Cd Cv W x dp cos(theta), theta = 69 deg. At xv = 200 um (the P1->B
+    edge open by xv + underlap, B->H shut) and port B at 5 MPa the force is the part of the
+    spool's acceleration (Eq 5) that the other terms do not explain: Mv*der(v) - (A1 pL +
+    A2 (pH - pB) - Bv v - K (xv + xv0)). Measured: +7.1e-4 relative against theta = 69 deg
+    exactly, which is the parameter's rounding (1.204 rad, 7.2e-4 in cos theta; bound
+    2e-3); with cos(spool.jet_angle) -1.2e-5, the laminar transition dp_tr = 50 kPa in
+    J(dp), (dp_tr/dp)^2/2 = 1.25e-5 (bound 1e-4). Merritt's expression without Cv, as
+    2 Cd W x dp cos(theta), would be 2 % lower."""
+    xv, p_b, v = 200e-6, 5e6, 0.0
+    me.set(spool__x=xv, spool__v=v, **{"brake_line__p[0]": p_b})
+    p_l, p_h = me.get("p_pilot"), me.get("p_return")
+    f_rest = (par["spool.A1"] * p_l + par["spool.A2"] * (p_h - p_b) - par["spool.Bv"] * v
+              - par["spool.K"] * (xv + par["spool.x_v0"]))
+    f_flow = par["spool.Mv"] * me.get("der(spool.v)") - f_rest
+    merritt = 2 * par["spool.Cd"] * par["spool.Cv"] * par["spool.W"] * (xv + par["spool.underlap"]) * (
+        15e6 - p_b) * math.cos(math.radians(69.0))
+    assert -f_flow == pytest.approx(merritt, rel=2e-3)
+    rounding = math.cos(par["spool.jet_angle"]) / math.cos(math.radians(69.0))
+    assert -f_flow == pytest.approx(merritt * rounding, rel=1e-4)
