@@ -353,3 +353,116 @@ def test_steady_flow_force_on_the_metering_edge(me, par):
     assert -f_flow == pytest.approx(merritt, rel=2e-3)
     rounding = math.cos(par["spool.jet_angle"]) / math.cos(math.radians(69.0))
     assert -f_flow == pytest.approx(merritt * rounding, rel=1e-4)
+
+
+# --- balances over a step run ----------------------------------------------------------------
+
+
+def stored_per_volume(par, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(S(p), E(p)) per unit node volume: the oil stored beyond 0 Pa gauge and the
+    compression energy int_0^p p' c(p') dp' of the oil law (MODEL.md, n = 1 closed form)."""
+    assert par["oil.polytropic_index"] == 1
+    a, z0 = par["oil.air_fraction"], par["oil.p_atm"] - par["oil.p_vapour"]
+    cl, z = (1.0 - a) / par["oil.beta"], p + z0
+    return cl * p + a * (1.0 - z0 / z), 0.5 * cl * p * p + a * z0 * (np.log(z / z0) - p / z)
+
+
+def node_volumes(par, line: str) -> np.ndarray:
+    """MODEL.md, 'Lines': half a segment at each end, whole ones inside, plus the port
+    volume at the valve end and the actuator chamber (Vgb less the line) or Vh at the far end."""
+    n, area = par[line + ".segments"], math.pi * par[line + ".d"] ** 2 / 4.0
+    v = np.full(n + 1, area * par[line + ".L"] / n)
+    v[0] = 0.5 * v[0] + par[line + ".V_port"]
+    far = par["actuator.Vgb"] - area * par["brake_line.L"] if line == "brake_line" else par["relief_valve.Vh"]
+    v[-1] = 0.5 * v[-1] + far
+    return v
+
+
+@pytest.fixture(scope="module")
+def step_run(md):
+    """The 40 mA step at 20 ms, to 0.2 s, sampled every 0.1 ms (TSBPSV)."""
+    from fmpy import simulate_fmu
+
+    names = ([f"brake_line.p[{k}]" for k in range(5)] + [f"return_line.p[{k}]" for k in range(5)]
+             + [f"brake_line.q[{k}]" for k in range(1, 5)] + [f"return_line.q[{k}]" for k in range(1, 5)]
+             + ["relief_valve.p_cj", "relief_valve.v", "x_relief", "y_piston", "v_piston", "p_brake", "Q_supply",
+                "Q_relief", "Q_brake"])
+    step = np.array([(0.0, 0.0, 15e6, 0.0, 0.0, 0.0), (0.02, 0.0, 15e6, 0.0, 0.0, 0.0),
+                     (0.02, 0.04, 15e6, 0.0, 0.0, 0.0), (0.2, 0.04, 15e6, 0.0, 0.0, 0.0)],
+                    dtype=[(n, float) for n in ("time", "current", "p_supply", "F_load", "brake_port.p",
+                                                "brake_port.q")])
+    return simulate_fmu(FMU, input=step, output=names, stop_time=0.2, output_interval=1e-4)
+
+
+def integral(t: np.ndarray, y: np.ndarray) -> float:
+    return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(t)))
+
+
+def test_volume_balance_over_a_step(step_run, par):
+    """Every node's stored oil V_k S(p_k) (line nodes, the relief control chamber), the
+    piston's and the cone's displaced volumes Ag y and Aj xj, against what came in and
+    went out: Q_supply - Q_relief - Cb p_brake (the actuator's leakage to the drain), by the
+    trapezoidal rule on the 0.1 ms samples. Measured: the change of 4.79 cm3 matched within
+    2.3e-6 of it (the trapezoidal rule's error); bound 2.5e-5."""
+    r = step_run
+    s_b = sum(v * stored_per_volume(par, r[f"brake_line.p[{k}]"])[0] for k, v in
+              enumerate(node_volumes(par, "brake_line")))
+    s_r = sum(v * stored_per_volume(par, r[f"return_line.p[{k}]"])[0] for k, v in
+              enumerate(node_volumes(par, "return_line")))
+    s_c = par["relief_valve.Vcj"] * stored_per_volume(par, r["relief_valve.p_cj"])[0]
+    stored = s_b + s_r + s_c + par["actuator.Ag"] * r["y_piston"] + par["relief_valve.Aj"] * r["x_relief"]
+    net = r["Q_supply"] - r["Q_relief"] - par["actuator.Cb"] * r["p_brake"]
+    change, inflow = stored[-1] - stored[0], integral(r["time"], net)
+    assert inflow == pytest.approx(change, rel=2.5e-5)
+
+
+def line_friction_power(par, line: str, r) -> tuple[np.ndarray, np.ndarray]:
+    """(friction power, kinetic energy) of a line's segments from their flows: the laminar
+    law blended into Blasius (MODEL.md, 'Lines'), dp_f = (f Re) mu l v / (2 d^2)."""
+    n, d = par[line + ".segments"], par[line + ".d"]
+    area, seg, mu = math.pi * d * d / 4.0, par[line + ".L"] / n, par["oil.rho"] * par["oil.nu"]
+    power, kinetic = 0.0, 0.0
+    for k in range(1, n + 1):
+        q = r[f"{line}.q[{k}]"]
+        v = q / area
+        f_re = (64.0**4 + (0.316 * (np.abs(v) * d / par["oil.nu"]) ** 0.75) ** 4) ** 0.25
+        power = power + q * f_re * mu * seg * v / (2.0 * d * d)
+        kinetic = kinetic + par["oil.rho"] * seg * q * q / (2.0 * area)
+    return power, kinetic
+
+
+def test_energy_balance_over_a_step(step_run, par):
+    """Hydraulic power supplied, p_s Q_supply, against what the orifices dissipate (the two
+    metering edges Eq 7, the jet nozzle Eq 16, the cone Eq 10 and the damping orifice Eq 14,
+    the leakage Cb pb^2, the lines' wall friction), the work done on the piston (Ag pb v)
+    and on the cone (Aj pcj vj), and the change of the oil's compression energy and the
+    lines' kinetic energy. The flows not among the outputs from their laws: Qs (Eq 16),
+    Q_PB = Q_supply - Qs, Q_BH = Q_PB - Q_brake, Qc = Rc (p_in - pcj). The pilot stage is
+    outside: Eq 3 takes its flow from no supply. Measured: within 6.8e-8 of the 101.8 J
+    supplied (bound 7e-7); the 22.0 J of work on the piston against its damping, spring
+    and kinetic energy (Eq 9) within 1.4e-9 (bound 1.5e-8)."""
+    r, ps, sq = step_run, 15e6, math.sqrt(2.0 / par["oil.rho"])
+    p_b, p_h, p_in, p_cj = r["brake_line.p[0]"], r["return_line.p[0]"], r["return_line.p[4]"], r["relief_valve.p_cj"]
+    dp = ps - p_h
+    q_s = par["jet_pipe.Cd_nozzle"] * math.pi / 4 * par["jet_pipe.d_nozzle"] ** 2 * sq * dp / (dp * dp + 1e8) ** 0.25
+    q_pb = r["Q_supply"] - q_s
+    q_bh = q_pb - r["Q_brake"]
+    r_c = math.pi * par["relief_valve.delta"] ** 4 / (128.0 * par["oil.rho"] * par["oil.nu"] * par["relief_valve.l"])
+    q_c = r_c * (p_in - p_cj)
+    fb, kb = line_friction_power(par, "brake_line", r)
+    fr, kr = line_friction_power(par, "return_line", r)
+    lost = (q_pb * (ps - p_b) + q_bh * (p_b - p_h) + q_s * dp + r["Q_relief"] * p_in + q_c * (p_in - p_cj)
+            + par["actuator.Cb"] * r["p_brake"] ** 2 + fb + fr)
+    work = par["actuator.Ag"] * r["p_brake"] * r["v_piston"] + par["relief_valve.Aj"] * p_cj * r["relief_valve.v"]
+    compression = sum(v * stored_per_volume(par, r[f"{ln}.p[{k}]"])[1] for ln in ("brake_line", "return_line")
+                      for k, v in enumerate(node_volumes(par, ln)))
+    stored = compression + par["relief_valve.Vcj"] * stored_per_volume(par, p_cj)[1] + kb + kr
+    t = r["time"]
+    supplied = integral(t, ps * r["Q_supply"])
+    accounted = integral(t, lost + work) + stored[-1] - stored[0]
+    piston = integral(t, par["actuator.Ag"] * r["p_brake"] * r["v_piston"])
+    mech = (integral(t, (par["actuator.Bg"] + par["actuator.B_seal"]) * r["v_piston"] ** 2)
+            + 0.5 * par["actuator.Kg"] * (r["y_piston"][-1] ** 2 - r["y_piston"][0] ** 2)
+            + 0.5 * par["actuator.Mg"] * (r["v_piston"][-1] ** 2 - r["v_piston"][0] ** 2))
+    assert accounted == pytest.approx(supplied, rel=7e-7)
+    assert mech == pytest.approx(piston, rel=1.5e-8)
