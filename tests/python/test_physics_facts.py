@@ -166,8 +166,9 @@ def test_torque_motor_and_jet_pipe_small_signal(md, unzipped, par):
     armature's rows hold only theta and omega and its roots are eigenvalues of the whole
     linearisation). Eq 3-4 with the spool (Eq 5) and the ports held: (s + beta kc/Vcv)
     (Mv s^2 + Bv s + K_s) + beta A1^2/Vcv s = 0, K_s = K + k_f W (p_s - p_B) the spring and
-    the open edge's flow-force stiffness. Measured: armature roots within 1e-12 relative
-    (bound 1e-9); the pilot-spool pair within 1e-7 of the FMU's Jacobian block (bound
+    the open edge's flow-force stiffness. Measured: armature roots within 2.1e-10 relative
+    (the eigenvalue solver on the whole, badly scaled matrix; bound 2e-9); the pilot-spool
+    pair within 1e-7 of the FMU's Jacobian block (bound
     1e-5), and the whole linearisation's nearest mode 0.11 % in |lambda| and 1.0 % in
     zeta from it (the port pressures do move; bounds 1 % and 10 %)."""
     ja, ba, k = par["torque_motor.Ja"], par["torque_motor.Ba"], par["torque_motor.Ka"] - par["torque_motor.Km"]
@@ -183,7 +184,7 @@ def test_torque_motor_and_jet_pipe_small_signal(md, unzipped, par):
     finally:
         freed(s)
     for r in roots:
-        assert nearest(eigs, r) == pytest.approx(r, rel=1e-9)
+        assert nearest(eigs, r) == pytest.approx(r, rel=2e-9)
     beta, kc, vcv, a1 = par["oil.beta"], par["jet_pipe.kc"], par["jet_pipe.Vcv"], par["spool.A1"]
     kf = 2.0 * par["spool.Cd"] * par["spool.Cv"] * math.cos(par["spool.jet_angle"])
     k_s = par["spool.K"] + kf * par["spool.W"] * (15e6 - p_b)
