@@ -12,11 +12,13 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 pub use fmi_sys::fmi2 as sys;
 
-use super::instance::{Instance, Snapshot, INSTANCE_TAG};
+use super::instance::{Instance, Snapshot};
+use super::state_machine::Fmi2;
 use super::state_machine::{Call, Interface};
 use crate::fmu::ffi::{guarded, string};
 pub use crate::fmu::ffi::{out, slice, slice_mut};
 use crate::fmu::handle;
+use crate::fmu::instance::Standard;
 use crate::fmu::logger::Logger;
 use crate::fmu::model::FmuModel;
 
@@ -38,7 +40,7 @@ pub unsafe fn with<M: FmuModel>(
     f: impl FnOnce(&mut Instance<M>) -> Result<sys::fmi2Status, String>,
 ) -> sys::fmi2Status {
     let p = c as *mut Instance<M>;
-    if p.is_null() || (*p).tag != INSTANCE_TAG {
+    if p.is_null() || (*p).tag != Fmi2::INSTANCE_TAG {
         return ERROR;
     }
     guarded(p, ERROR, |inst| inst.run(call, f), |inst, message| inst.poison(call, message))
@@ -110,7 +112,7 @@ pub unsafe fn instantiate<M: FmuModel>(
 /// `c` is NULL or a live instance of `M`; it is not used afterwards.
 pub unsafe fn free_instance<M: FmuModel>(c: sys::fmi2Component) {
     let p = c as *mut Instance<M>;
-    if p.is_null() || (*p).tag != INSTANCE_TAG {
+    if p.is_null() || (*p).tag != Fmi2::INSTANCE_TAG {
         return;
     }
     let _ = catch_unwind(AssertUnwindSafe(|| {
@@ -436,7 +438,7 @@ pub unsafe fn get_fmu_state<M: FmuModel>(c: sys::fmi2Component, state: *mut sys:
 /// # Safety
 /// As [`with`]; `state` may be anything: it is looked up in [`handle`]'s registry first.
 pub unsafe fn set_fmu_state<M: FmuModel>(c: sys::fmi2Component, state: sys::fmi2FMUstate) -> sys::fmi2Status {
-    with::<M>(c, Call::SetFMUstate, |inst| inst.restore(snapshot_ref::<M>(state)?))
+    with::<M>(c, Call::SetFMUstate, |inst| inst.restore(Call::SetFMUstate, snapshot_ref::<M>(state)?))
 }
 
 /// fmi2FreeFMUstate.

@@ -5,46 +5,20 @@
 
 use fmi_sys::fmi2 as sys;
 
-use super::state_machine::{may_set, Call, Interface, State};
-use crate::fmu::logger::{number, quantity, Category, Logger};
+use super::state_machine::{may_set, Interface, State};
+use crate::fmu::logger::{number, quantity, Category};
 use crate::fmu::model::{Failure, FmuModel};
 use crate::fmu::serialize::{self, Put, Reader};
 use crate::fmu::variable::{BaseType, Causality, Variability, VariableInfo};
 
-const OK: sys::fmi2Status = sys::fmi2Status_fmi2OK;
-const WARNING: sys::fmi2Status = sys::fmi2Status_fmi2Warning;
-const DISCARD: sys::fmi2Status = sys::fmi2Status_fmi2Discard;
-const ERROR: sys::fmi2Status = sys::fmi2Status_fmi2Error;
+use super::state_machine::Fmi2;
+pub(crate) use crate::fmu::instance::{DISCARD, OK};
 
-/// Tags a pointer handed to the importer, so that a wrong pointer passed back is
-/// recognised (in as far as reading it is possible at all).
-pub(crate) const INSTANCE_TAG: u64 = 0x4650_4d49_4e53_5432; // "FPMINST2"
-
-/// An FMU instance (the `fmi2Component`).
-pub struct Instance<M: FmuModel> {
-    pub(crate) tag: u64,
-    /// The importer's logger.
-    pub logger: Logger,
-    /// Co-simulation or Model Exchange (fmi2Instantiate's `fmuType`).
-    interface: Interface,
-    state: State,
-    model: M,
-    /// The call being run has sent its logCalls message (see [`Instance::trace`]).
-    traced: bool,
-}
-
-/// A saved FMU state (the `fmi2FMUstate`): a deep copy of everything that evolves. The
-/// importer gets it as a pointer that [`handle`](crate::fmu::handle) registers.
-#[derive(Clone)]
-pub struct Snapshot<M> {
-    state: State,
-    model: M,
-}
-
-impl<M> crate::fmu::handle::Handle for Snapshot<M> {
-    const KIND: crate::fmu::handle::Kind = crate::fmu::handle::Kind::Fmi2;
-    const NAME: &'static str = "FMUstate";
-}
+/// An FMU instance (the `fmi2Component`): the version-neutral instance with FMI 2.0's
+/// state machine.
+pub type Instance<M> = crate::fmu::instance::Instance<M, Fmi2>;
+/// A saved FMU state (the `fmi2FMUstate`).
+pub type Snapshot<M> = crate::fmu::instance::Snapshot<M, Fmi2>;
 
 /// The variable behind a value reference, or a message naming the unknown reference.
 fn lookup<M: FmuModel>(base: BaseType, vr: u32) -> Result<&'static VariableInfo, String> {
@@ -52,86 +26,7 @@ fn lookup<M: FmuModel>(base: BaseType, vr: u32) -> Result<&'static VariableInfo,
 }
 
 impl<M: FmuModel> Instance<M> {
-    /// A new instance in state Instantiated.
-    pub fn new(logger: Logger, interface: Interface) -> Self {
-        Instance { tag: INSTANCE_TAG, logger, interface, state: State::Instantiated, model: M::new(), traced: false }
-    }
-
-    /// The interface it was instantiated for.
-    pub fn interface(&self) -> Interface {
-        self.interface
-    }
-
-    /// The state.
-    pub fn state(&self) -> State {
-        self.state
-    }
-
-    /// The model.
-    pub fn model(&self) -> &M {
-        &self.model
-    }
-
-    /// Runs `f` if `call` is legal in the current state; logs and returns fmi2Error if not
-    /// or if `f` fails. Warnings the model raised go out under logStatusWarning, and turn
-    /// fmi2OK into fmi2Warning.
-    /// Under logCalls, every call that succeeds sends one message: the one the method
-    /// gave [`trace`](Self::trace), or else the status returned.
-    pub fn run(&mut self, call: Call, f: impl FnOnce(&mut Self) -> Result<sys::fmi2Status, String>) -> sys::fmi2Status {
-        self.traced = false;
-        let result = call.check(self.state, self.interface).and_then(|()| f(self));
-        let warnings = self.model.take_warnings();
-        match result {
-            Ok(status) => {
-                for warning in &warnings {
-                    self.logger.log(WARNING, &format!("{}: {warning}", call.name()));
-                }
-                let status = if status == OK && !warnings.is_empty() { WARNING } else { status };
-                if !self.traced && self.logger.is_enabled(Category::Calls) {
-                    let name = match status {
-                        OK => "fmi2OK",
-                        WARNING => "fmi2Warning",
-                        _ => "fmi2Discard",
-                    };
-                    self.logger.log_as(OK, Category::Calls, &format!("{} returned {name}", call.name()));
-                }
-                status
-            }
-            Err(message) => {
-                self.logger.log(ERROR, &format!("{}: {message}", call.name()));
-                ERROR
-            }
-        }
-    }
-
-    /// Marks the instance broken after a panic inside `call`.
-    pub fn poison(&mut self, call: Call, message: &str) {
-        self.state = State::Error;
-        self.logger.log(ERROR, &format!("{}: internal error: {message}", call.name()));
-    }
-
-    /// A message under logEvents: a handful per run.
-    fn event(&self, message: impl FnOnce() -> String) {
-        if self.logger.is_enabled(Category::Events) {
-            self.logger.log_as(OK, Category::Events, &message());
-        }
-    }
-
-    /// The call's one message under logCalls (verbose), with its arguments.
-    fn trace(&mut self, message: impl FnOnce() -> String) {
-        if self.logger.is_enabled(Category::Calls) {
-            self.logger.log_as(OK, Category::Calls, &message());
-            self.traced = true;
-        }
-    }
-
     // --- lifecycle -----------------------------------------------------------------
-
-    /// fmi2SetDebugLogging.
-    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<sys::fmi2Status, String> {
-        self.logger.set_debug_logging(on, categories)?;
-        Ok(OK)
-    }
 
     /// fmi2SetupExperiment: the start time, and a defined tolerance for the model to use
     /// ([`FmuModel::set_tolerance`] says how). Nothing changes on `Err`.
@@ -500,40 +395,9 @@ impl<M: FmuModel> Instance<M> {
     }
 
     // --- FMU state -----------------------------------------------------------------
-
-    /// fmi2GetFMUstate.
-    pub fn snapshot(&self) -> Snapshot<M> {
-        Snapshot { state: self.state, model: self.model.clone() }
-    }
-
-    /// fmi2SetFMUstate: a state of an instance of the same interface.
-    pub fn restore(&mut self, snapshot: &Snapshot<M>) -> Result<sys::fmi2Status, String> {
-        if let Some(other) = snapshot.interface().filter(|&i| i != self.interface) {
-            return Err(format!(
-                "the FMU state was taken from a {} instance, and this one is for {}",
-                other.name(),
-                self.interface.name()
-            ));
-        }
-        self.state = snapshot.state;
-        self.model = snapshot.model.clone();
-        self.event(|| {
-            format!("fmi2SetFMUstate: restored a state {} at time {} s", self.state, number(self.model.time()))
-        });
-        Ok(OK)
-    }
 }
 
 impl<M: FmuModel> Snapshot<M> {
-    /// The interface of the instance it was taken from, as far as its state tells.
-    fn interface(&self) -> Option<Interface> {
-        match self.state {
-            State::EventMode | State::ContinuousTimeMode => Some(Interface::ModelExchange),
-            State::StepComplete | State::StepFailed => Some(Interface::CoSimulation),
-            _ => self.model.interface(),
-        }
-    }
-
     /// fmi2SerializeFMUstate: the framed bytes.
     pub fn serialize(&self) -> Vec<u8> {
         let mut payload = Vec::new();

@@ -35,7 +35,37 @@ pub enum State {
     ContinuousTimeMode = 1 << 10,
 }
 
+use crate::fmu::handle::Kind;
+use crate::fmu::instance::Standard;
 pub use crate::fmu::Interface;
+
+/// FMI 2.0, for the version-neutral instance.
+pub struct Fmi2;
+
+impl Standard for Fmi2 {
+    type State = State;
+    type Call = Call;
+    const INSTANCE_TAG: u64 = 0x4650_4d49_4e53_5432; // "FPMINST2"
+    const INSTANTIATED: State = State::Instantiated;
+    const ERROR_STATE: State = State::Error;
+    const HANDLE: Kind = Kind::Fmi2;
+    const STATE_NAME: &'static str = "FMUstate";
+    const STATUS_NAMES: [&'static str; 3] = ["fmi2OK", "fmi2Warning", "fmi2Discard"];
+
+    fn name(call: Call) -> impl std::fmt::Display {
+        call.name()
+    }
+    fn check(call: Call, state: State, interface: Interface) -> Result<(), String> {
+        call.check(state, interface)
+    }
+    fn interface_of(state: State) -> Option<Interface> {
+        match state {
+            State::EventMode | State::ContinuousTimeMode => Some(Interface::ModelExchange),
+            State::StepComplete | State::StepFailed => Some(Interface::CoSimulation),
+            _ => None,
+        }
+    }
+}
 
 impl State {
     /// The state fmi2ExitInitializationMode leads to for `interface`.

@@ -13,12 +13,14 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 pub use fmi_sys::fmi3 as sys;
 
-use super::instance::{Instance, Snapshot, StepEnd, ERROR, INSTANCE_TAG, OK, WARNING};
+use super::instance::{Instance, Snapshot, StepEnd, ERROR, OK, WARNING};
 use super::state_machine::Call;
+use super::state_machine::Fmi3;
 use super::Fmi3Model;
 use crate::fmu::ffi::{guarded, string};
 pub use crate::fmu::ffi::{out, slice, slice_mut};
 use crate::fmu::handle;
+use crate::fmu::instance::Standard;
 use crate::fmu::logger::Logger;
 use crate::fmu::Interface;
 
@@ -38,7 +40,7 @@ pub unsafe fn with<M: Fmi3Model>(
     f: impl FnOnce(&mut Instance<M>) -> Result<sys::fmi3Status, String>,
 ) -> sys::fmi3Status {
     let p = c as *mut Instance<M>;
-    if p.is_null() || (*p).tag != INSTANCE_TAG {
+    if p.is_null() || (*p).tag != Fmi3::INSTANCE_TAG {
         return ERROR;
     }
     guarded(p, ERROR, |inst| inst.run(call, f), |inst, message| inst.poison(call, message))
@@ -134,7 +136,7 @@ pub unsafe fn instantiate_scheduled_execution(
 /// `c` is NULL or a live instance of `M`; it is not used afterwards.
 pub unsafe fn free_instance<M: Fmi3Model>(c: sys::fmi3Instance) {
     let p = c as *mut Instance<M>;
-    if p.is_null() || (*p).tag != INSTANCE_TAG {
+    if p.is_null() || (*p).tag != Fmi3::INSTANCE_TAG {
         return;
     }
     let _ = catch_unwind(AssertUnwindSafe(|| {
@@ -335,7 +337,7 @@ pub unsafe fn get_fmu_state<M: Fmi3Model>(c: sys::fmi3Instance, state: *mut sys:
 /// # Safety
 /// As [`with`]; `state` may be anything: it is looked up in [`handle`]'s registry first.
 pub unsafe fn set_fmu_state<M: Fmi3Model>(c: sys::fmi3Instance, state: sys::fmi3FMUState) -> sys::fmi3Status {
-    with::<M>(c, Call::SetFMUState, |inst| inst.restore(snapshot_ref::<M>(state)?))
+    with::<M>(c, Call::SetFMUState, |inst| inst.restore(Call::SetFMUState, snapshot_ref::<M>(state)?))
 }
 
 /// fmi3FreeFMUState.

@@ -5,48 +5,26 @@
 
 use fmi_sys::fmi3 as sys;
 
-use super::state_machine::{may_set, Call, State};
+use super::state_machine::{may_set, State};
 use super::variables::{check_count, elements, lookup, scalars, Element, Type};
 use super::Fmi3Model;
-use crate::fmu::logger::{number, Category, Logger};
+use crate::fmu::logger::{number, Category};
 use crate::fmu::model::Failure;
 use crate::fmu::variable::{Causality, Variability, VariableInfo};
 use crate::fmu::Interface;
 
-pub(crate) const OK: sys::fmi3Status = sys::fmi3Status_fmi3OK;
-pub(crate) const WARNING: sys::fmi3Status = sys::fmi3Status_fmi3Warning;
-pub(crate) const DISCARD: sys::fmi3Status = sys::fmi3Status_fmi3Discard;
-pub(crate) const ERROR: sys::fmi3Status = sys::fmi3Status_fmi3Error;
+use super::state_machine::Fmi3;
+pub(crate) use crate::fmu::instance::{DISCARD, ERROR, OK, WARNING};
 
-/// Tags a pointer handed to the importer, so that a wrong pointer passed back is
-/// recognised (in as far as reading it is possible at all).
-pub(crate) const INSTANCE_TAG: u64 = 0x4650_4d49_4e53_5433; // "FPMINST3"
 /// First field of a serialized FMI 3.0 state's payload: an FMI 2.0 state of the same FMU
 /// (same GUID, same frame) is refused rather than read with the other state machine.
 const PAYLOAD_MARK: u32 = u32::from_le_bytes(*b"FMI3");
 
-/// An FMU instance (the `fmi3Instance`).
-pub struct Instance<M: Fmi3Model> {
-    pub(crate) tag: u64,
-    /// The importer's logger.
-    pub logger: Logger,
-    interface: Interface,
-    state: State,
-    model: M,
-}
-
-/// A saved FMU state (the `fmi3FMUState`): a deep copy of everything that evolves. The
-/// importer gets it as a pointer that [`handle`](crate::fmu::handle) registers.
-#[derive(Clone)]
-pub struct Snapshot<M> {
-    state: State,
-    model: M,
-}
-
-impl<M> crate::fmu::handle::Handle for Snapshot<M> {
-    const KIND: crate::fmu::handle::Kind = crate::fmu::handle::Kind::Fmi3;
-    const NAME: &'static str = "FMUState";
-}
+/// An FMU instance (the `fmi3Instance`): the version-neutral instance with FMI 3.0's
+/// state machine.
+pub type Instance<M> = crate::fmu::instance::Instance<M, Fmi3>;
+/// A saved FMU state (the `fmi3FMUState`).
+pub type Snapshot<M> = crate::fmu::instance::Snapshot<M, Fmi3>;
 
 /// What fmi3DoStep reports besides its status.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -58,61 +36,7 @@ pub struct StepEnd {
 }
 
 impl<M: Fmi3Model> Instance<M> {
-    /// A new instance in state Instantiated.
-    pub fn new(logger: Logger, interface: Interface) -> Self {
-        Instance { tag: INSTANCE_TAG, logger, interface, state: State::Instantiated, model: M::new() }
-    }
-
-    /// The state.
-    pub fn state(&self) -> State {
-        self.state
-    }
-
-    /// Runs `f` if `call` is legal in the current state; logs and returns fmi3Error if not
-    /// or if `f` fails. Warnings the model raised go out under logStatusWarning and turn
-    /// fmi3OK into fmi3Warning; under logCalls every call that succeeds says so.
-    pub fn run(&mut self, call: Call, f: impl FnOnce(&mut Self) -> Result<sys::fmi3Status, String>) -> sys::fmi3Status {
-        let result = call.check(self.state, self.interface).and_then(|()| f(self));
-        let warnings = self.model.take_warnings();
-        match result {
-            Ok(status) => {
-                for warning in &warnings {
-                    self.logger.log(WARNING, &format!("{}: {warning}", call.name()));
-                }
-                let status = if status == OK && !warnings.is_empty() { WARNING } else { status };
-                if self.logger.is_enabled(Category::Calls) {
-                    let name = ["fmi3OK", "fmi3Warning", "fmi3Discard"].get(status as usize).unwrap_or(&"?");
-                    self.logger.log_as(OK, Category::Calls, &format!("{} returned {name}", call.name()));
-                }
-                status
-            }
-            Err(message) => {
-                self.logger.log(ERROR, &format!("{}: {message}", call.name()));
-                ERROR
-            }
-        }
-    }
-
-    /// Marks the instance broken after a panic inside `call`.
-    pub fn poison(&mut self, call: Call, message: &str) {
-        self.state = State::Error;
-        self.logger.log(ERROR, &format!("{}: internal error: {message}", call.name()));
-    }
-
-    /// A message under logEvents: a handful per run.
-    fn event(&self, message: impl FnOnce() -> String) {
-        if self.logger.is_enabled(Category::Events) {
-            self.logger.log_as(OK, Category::Events, &message());
-        }
-    }
-
     // --- lifecycle -----------------------------------------------------------------
-
-    /// fmi3SetDebugLogging.
-    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<sys::fmi3Status, String> {
-        self.logger.set_debug_logging(on, categories)?;
-        Ok(OK)
-    }
 
     /// fmi3EnterInitializationMode: the start time, and a defined tolerance for the model
     /// to use ([`FmuModel::set_tolerance`](crate::fmu::FmuModel::set_tolerance) says how).

@@ -7,8 +7,38 @@
 //! entered: the FMU has no structural parameters, no clocks, no event mode in co-simulation
 //! and no intermediate update, so the functions legal only there are refused by the check.
 
+use crate::fmu::handle::Kind;
+use crate::fmu::instance::Standard;
 use crate::fmu::variable::{Causality, Variability, VariableInfo};
 use crate::fmu::Interface;
+
+/// FMI 3.0, for the version-neutral instance.
+pub struct Fmi3;
+
+impl Standard for Fmi3 {
+    type State = State;
+    type Call = Call;
+    const INSTANCE_TAG: u64 = 0x4650_4d49_4e53_5433; // "FPMINST3"
+    const INSTANTIATED: State = State::Instantiated;
+    const ERROR_STATE: State = State::Error;
+    const HANDLE: Kind = Kind::Fmi3;
+    const STATE_NAME: &'static str = "FMUState";
+    const STATUS_NAMES: [&'static str; 3] = ["fmi3OK", "fmi3Warning", "fmi3Discard"];
+
+    fn name(call: Call) -> impl std::fmt::Display {
+        call.name()
+    }
+    fn check(call: Call, state: State, interface: Interface) -> Result<(), String> {
+        call.check(state, interface)
+    }
+    fn interface_of(state: State) -> Option<Interface> {
+        match state {
+            State::EventMode | State::ContinuousTimeMode => Some(Interface::ModelExchange),
+            State::StepMode | State::StepDiscarded => Some(Interface::CoSimulation),
+            _ => None,
+        }
+    }
+}
 
 /// An instance state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

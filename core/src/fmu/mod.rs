@@ -8,6 +8,7 @@
 pub mod exported;
 pub mod ffi;
 pub mod handle;
+pub mod instance;
 pub mod interface;
 pub mod logger;
 pub mod model;

@@ -3,6 +3,9 @@
 //! `t = limit` fails half way.
 
 use super::*;
+use crate::fmi2::state_machine::Call;
+use crate::fmu::instance::ERROR;
+use crate::fmu::logger::Logger;
 
 /// A Real variable of the toy model: no unit, nominal, description or dependencies.
 const fn real(
@@ -207,7 +210,7 @@ fn failed_step_is_a_discard_at_the_last_good_time() {
     assert_eq!(inst.run(Call::GetReal, |i| i.get_real(&[1], &mut x)), OK, "values stay readable");
     assert_eq!(x[0], 0.5);
     // Back to the state before the failure, with a smaller step.
-    assert_eq!(inst.run(Call::SetFMUstate, |i| i.restore(&before)), OK);
+    assert_eq!(inst.run(Call::SetFMUstate, |i| i.restore(Call::SetFMUstate, &before)), OK);
     assert_eq!(inst.state(), State::StepComplete);
     assert_eq!(inst.run(Call::DoStep, |i| i.do_step(0.8, 0.2)), OK);
     assert_eq!(inst.run(Call::Terminate, |i| i.terminate()), OK);
@@ -284,7 +287,11 @@ fn model_exchange_runs_through_its_modes() {
     assert_eq!(inst.run(Call::GetEventIndicators, |i| i.get_event_indicators(&mut [0.0])), ERROR);
     let snapshot = inst.snapshot();
     let mut cs = initialized();
-    assert_eq!(cs.run(Call::SetFMUstate, |i| i.restore(&snapshot)), ERROR, "a Model Exchange state in co-simulation");
+    assert_eq!(
+        cs.run(Call::SetFMUstate, |i| i.restore(Call::SetFMUstate, &snapshot)),
+        ERROR,
+        "a Model Exchange state in co-simulation"
+    );
     assert_eq!(inst.run(Call::EnterEventMode, |i| i.enter_event_mode()), OK);
     assert_eq!(inst.run(Call::Terminate, |i| i.terminate()), OK);
 }

@@ -2,49 +2,13 @@
 //! layer ([`serialize`]: magic, format version, GUID, length, checksum) around a payload
 //! marked as FMI 3.0's, holding the instance state and the model's own encoding.
 
-use fmi_sys::fmi3 as sys;
-
-use super::{Instance, Snapshot, OK, PAYLOAD_MARK};
+use super::{Snapshot, PAYLOAD_MARK};
 use crate::fmi3::state_machine::State;
 use crate::fmi3::Fmi3Model;
-use crate::fmu::logger::number;
 use crate::fmu::serialize::{self, Put, Reader};
 use crate::fmu::Interface;
 
-impl<M: Fmi3Model> Instance<M> {
-    /// fmi3GetFMUState.
-    pub fn snapshot(&self) -> Snapshot<M> {
-        Snapshot { state: self.state, model: self.model.clone() }
-    }
-
-    /// fmi3SetFMUState: a state of an instance of the same interface.
-    pub fn restore(&mut self, snapshot: &Snapshot<M>) -> Result<sys::fmi3Status, String> {
-        if let Some(other) = snapshot.interface().filter(|&i| i != self.interface) {
-            return Err(format!(
-                "the FMU state was taken from a {} instance, and this one is for {}",
-                other.name(),
-                self.interface.name()
-            ));
-        }
-        self.state = snapshot.state;
-        self.model = snapshot.model.clone();
-        self.event(|| {
-            format!("fmi3SetFMUState: restored a state {} at time {} s", self.state, number(self.model.time()))
-        });
-        Ok(OK)
-    }
-}
-
 impl<M: Fmi3Model> Snapshot<M> {
-    /// The interface of the instance it was taken from, as far as its state tells.
-    fn interface(&self) -> Option<Interface> {
-        match self.state {
-            State::EventMode | State::ContinuousTimeMode => Some(Interface::ModelExchange),
-            State::StepMode | State::StepDiscarded => Some(Interface::CoSimulation),
-            _ => self.model.interface(),
-        }
-    }
-
     /// fmi3SerializeFMUState: the framed bytes.
     pub fn serialize(&self) -> Vec<u8> {
         let mut payload = Vec::new();
