@@ -64,7 +64,7 @@ pub(crate) fn model_description3(model: &Model, guid: &str) -> String {
         esc(&model.version),
         esc(&model.tool),
     );
-    // Capabilities: what the layer (src/fmi3/) really provides; no event mode in
+    // Capabilities: what the layer (core/src/fmi3/) really provides; no event mode in
     // co-simulation, no intermediate update, no early return.
     let common = r#"canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true""#;
     let _ = writeln!(
