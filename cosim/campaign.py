@@ -3,10 +3,14 @@ valve sample of SPEC.toml is one closed-loop rollout (cosim/master.py), each a t
 Results go to RESULTS.parquet as runs finish; a rerun runs only what is missing.
 
     python cosim/campaign.py --spec SPEC.toml --out RESULTS.parquet [--scheduler tcp://host:8786] [--workers N]
+                             [--rerun-failed]
 
 (`cargo xtask campaign ...` builds the valve FMU first and runs this with the project's venv.)
+The code and the FMUs travel to the cluster with the campaign (cosim/campaign_cluster.py).
+--rerun-failed runs again the runs RESULTS.parquet holds as failed, and only those.
 Writes beside RESULTS.parquet: RESULTS.summary.md (per valve and runway) and the plots
-RESULTS.stop_distance.png and RESULTS.efficiency.png. Exit code 2 for a bad spec.
+RESULTS.stop_distance.png and RESULTS.efficiency.png. Exit code 2 for a bad spec, 3 for a
+cluster that cannot run the campaign.
 """
 import argparse
 import os
@@ -26,10 +30,11 @@ if TYPE_CHECKING:
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import brake_port  # noqa: E402
+import campaign_cluster  # noqa: E402
 import campaign_report  # noqa: E402
 import master  # noqa: E402
-from campaign_run import run_one  # noqa: E402
-from campaign_spec import Spec, SpecError, load_spec  # noqa: E402
+from campaign_cluster import ClusterError  # noqa: E402
+from campaign_spec import COMPILED_BRAKE_FMU, Spec, SpecError, load_spec  # noqa: E402
 
 FINGERPRINT = b"campaign_fingerprint"
 
@@ -62,45 +67,79 @@ def write_results(out: str, rows: pd.DataFrame, spec: Spec) -> None:
 
 
 def connect(scheduler: str | None, workers: int | None) -> "Client":
-    """A client of the cluster at `scheduler`, or of a new LocalCluster with one worker
-    process of one thread per core (or `workers`)."""
-    from dask.distributed import Client, LocalCluster
+    """campaign_cluster.connect: the cluster at `scheduler`, or a LocalCluster."""
+    return campaign_cluster.connect(scheduler, workers)
 
-    if scheduler:
-        return Client(scheduler)
-    n = workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                           env={"PYTHONPATH": HERE})
-    return Client(cluster)
+
+def _todo(rows: pd.DataFrame, spec: Spec, rerun_failed: bool) -> tuple[list, dict]:
+    """The runs to submit, and the counts before any runs: the spec's runs missing from
+    `rows`, or (rerun_failed) those `rows` holds as failed."""
+    keys = set(rows["key"]) if len(rows) else set()
+    failed = set(rows.loc[rows["status"] != "ok", "key"]) if len(rows) else set()
+    runs = spec.runs()
+    if rerun_failed:
+        todo = [r for r in runs if r.key in failed]
+    else:
+        todo = [r for r in runs if r.key not in keys]
+    missing = sum(r.key not in keys for r in runs)
+    counts = dict(total=len(keys) + missing, skipped=len(keys) - len(todo) if rerun_failed else len(keys),
+                  submitted=len(todo), ok=0, failed=0, rerun=len(todo) if rerun_failed else 0,
+                  missing=missing if rerun_failed else 0)
+    return todo, counts
+
+
+def _submit(client: "Client", spec: Spec, todo: list, out: str, fmus: dict[str, str]) -> list:
+    """Ship the bundle of code and FMUs (campaign_cluster.py) and submit one task per run of
+    `todo`: a task names the bundle's entry, the run as plain values and the FMUs by hash,
+    so that neither the scheduler nor a worker needs anything of this checkout."""
+    bundle_dir = os.path.join(os.path.dirname(os.path.abspath(out)), os.path.basename(out) + ".fmus")
+    os.makedirs(bundle_dir, exist_ok=True)
+    bundle, entry, shas = campaign_cluster.write_bundle(fmus, bundle_dir)
+    worker = campaign_cluster.ship(client, bundle, entry)
+    plain = [dict(valve=r.valve, runway=r.runway, speed=float(r.speed), mass=float(r.mass), gains=r.gains,
+                  sample=r.sample, valve_parameters={k: float(v) for k, v in r.valve_parameters.items()},
+                  antiskid_gains=dict(r.antiskid_gains), t_max=float(r.t_max)) for r in todo]
+    return client.map(worker.run_task, plain, fmus=shas, valve_items=spec.valve_items, h=spec.h,
+                      v_stop=spec.v_stop, coupling=spec.coupling, brake=spec.brake,
+                      key=[f"rollout-{spec.fingerprint()}-{r.key}" for r in todo], pure=False)
 
 
 def run_campaign(
     spec: Spec, out: str, client: "Client", valve_fmu: str, wheel_fmu: str,
     on_row: Callable[[dict, "Client"], None] | None = None, brake_fmu: str | None = None,
+    rerun_failed: bool = False,
 ) -> dict:
-    """Submit every run of `spec` that `out` lacks, append each row as it arrives and
-    rewrite `out`. on_row(row, client), if given, is called after each row is written (an
-    exception from it stops the campaign, which a rerun resumes). brake_fmu is the aircraft
-    brake FMU of a spec with coupling = "port". Returns counts."""
+    """Submit every run of `spec` that `out` lacks (rerun_failed: every run it holds as
+    failed, whose rows the new ones replace), append each row as it arrives and rewrite
+    `out`. on_row(row, client), if given, is called after each row is written (an exception
+    from it stops the campaign, which a rerun resumes). brake_fmu is the brake FMU the spec
+    needs: the aircraft brake of coupling = "port" with brake = "python", the compiled
+    MainGearBrake.fmu with brake = "fmu". The FMUs are read here and shipped as bytes.
+    Returns counts; ClusterError if the cluster cannot run the campaign."""
     from dask.distributed import as_completed
 
     rows = read_results(out, spec)
-    done = set(rows["key"]) if len(rows) else set()
-    todo = [r for r in spec.runs() if r.key not in done]
-    total = len(done) + len(todo)
-    counts = dict(total=total, skipped=len(done), submitted=len(todo), ok=0, failed=0)
-    futures = client.map(run_one, todo, valve_fmu=valve_fmu, wheel_fmu=wheel_fmu,
-                         valve_items=spec.valve_items, h=spec.h, v_stop=spec.v_stop, coupling=spec.coupling,
-                         brake_fmu=brake_fmu,
-                         key=[f"rollout-{spec.fingerprint()}-{r.key}" for r in todo], pure=False)
-    bar = tqdm(total=total, initial=len(done), unit="run", desc="campaign", dynamic_ncols=True)
+    todo, counts = _todo(rows, spec, rerun_failed)
+    if not todo:
+        return counts
+    fmus = {"valve": valve_fmu, "wheel": wheel_fmu, **({"brake": brake_fmu} if brake_fmu else {})}
+    futures = _submit(client, spec, todo, out, fmus)
+    bar = tqdm(total=len(todo), unit="run", desc="rerun failed" if rerun_failed else "campaign", dynamic_ncols=True,
+               initial=0 if rerun_failed else len(rows))
     try:
         for future in as_completed(futures):
-            row = future.result()
+            try:
+                row = future.result()
+            except Exception as e:  # run_one records a run's own failures: this is the cluster's
+                raise ClusterError(f"the cluster lost {future.key}: {campaign_cluster._one_line(e)}; {out} "
+                                   "holds the runs that finished, rerun to complete it") from None
+            if rerun_failed:
+                rows = rows[rows["key"] != row["key"]]
             rows = pd.concat([rows, pd.DataFrame([row])], ignore_index=True)
             write_results(out, rows, spec)
             counts["ok" if row["status"] == "ok" else "failed"] += 1
-            bar.set_postfix(done=counts["ok"], failed=counts["failed"], remaining=total - bar.n - 1, refresh=False)
+            bar.set_postfix(done=counts["ok"], failed=counts["failed"], remaining=bar.total - bar.n - 1,
+                            refresh=False)
             bar.update(1)
             if on_row is not None:
                 on_row(row, client)
@@ -116,36 +155,59 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     ap.add_argument("--out", required=True, help="results file (parquet)")
     ap.add_argument("--scheduler", help="address of a running Dask scheduler (tcp://host:8786)")
     ap.add_argument("--workers", type=int, help="worker processes of the LocalCluster (default: one per core)")
+    ap.add_argument("--rerun-failed", action="store_true",
+                    help="run again the runs that RESULTS.parquet holds as failed, and only those")
     ap.add_argument("--fmu", default=master.VALVE_FMU, help="the valve FMU")
+    ap.add_argument("--brake-fmu", default=COMPILED_BRAKE_FMU, help='the compiled brake FMU of brake = "fmu"')
     return ap.parse_args(argv)
+
+
+def check(a: argparse.Namespace) -> tuple[Spec | None, str | None]:
+    """The spec, or the one line that refuses the command before anything runs."""
+    try:
+        spec = load_spec(a.spec, a.fmu, a.brake_fmu)
+        read_results(a.out, spec)
+    except SpecError as e:
+        return None, f"{a.spec}: {e}"
+    except ResultsError as e:
+        return None, str(e)
+    if a.workers is not None and a.workers < 1:
+        return None, "--workers must be at least 1"
+    if a.rerun_failed and not os.path.exists(a.out):
+        return None, f"--rerun-failed: {a.out} does not exist, there is nothing to rerun"
+    return spec, None
 
 
 def main(argv: list[str] | None = None) -> int:
     a = parse_args(argv)
+    spec, refused = check(a)
+    if refused:
+        print(f"campaign: {refused}", file=sys.stderr)
+        return 2
+    fmu_dir = os.path.join(os.path.dirname(os.path.abspath(a.out)), os.path.basename(a.out) + ".fmus")
+    os.makedirs(fmu_dir, exist_ok=True)
+    wheel_fmu = master.build_wheel(fmu_dir)
+    brake_fmu = (os.path.abspath(a.brake_fmu) if spec.brake == "fmu"
+                 else brake_port.build_brake(fmu_dir) if spec.coupling == "port" else None)
     try:
-        spec = load_spec(a.spec, a.fmu)
-        read_results(a.out, spec)
-    except (SpecError, ResultsError) as e:
-        print(f"campaign: {a.spec}: {e}" if isinstance(e, SpecError) else f"campaign: {e}", file=sys.stderr)
-        return 2
-    if a.workers is not None and a.workers < 1:
-        print("campaign: --workers must be at least 1", file=sys.stderr)
-        return 2
-    wheel_dir = os.path.join(os.path.dirname(os.path.abspath(a.out)), os.path.basename(a.out) + ".fmus")
-    os.makedirs(wheel_dir, exist_ok=True)
-    wheel_fmu = master.build_wheel(wheel_dir)
-    brake_fmu = brake_port.build_brake(wheel_dir) if spec.coupling == "port" else None
-    client = connect(a.scheduler, a.workers)
+        client = connect(a.scheduler, a.workers)
+    except ClusterError as e:
+        print(f"campaign: {e}", file=sys.stderr)
+        return 3
     t0 = time.perf_counter()
     try:
-        counts = run_campaign(spec, a.out, client, os.path.abspath(a.fmu), wheel_fmu, brake_fmu=brake_fmu)
+        counts = run_campaign(spec, a.out, client, os.path.abspath(a.fmu), wheel_fmu, brake_fmu=brake_fmu,
+                              rerun_failed=a.rerun_failed)
+    except ClusterError as e:
+        print(f"campaign: {e}", file=sys.stderr)
+        return 3
     except KeyboardInterrupt:
         print(f"campaign: interrupted; {a.out} holds the runs that finished, rerun to complete it", file=sys.stderr)
         return 130
     finally:
         client.close()
     wall = time.perf_counter() - t0
-    rows = pd.read_parquet(a.out)
+    rows = pd.read_parquet(a.out) if os.path.exists(a.out) else pd.DataFrame()
     print(campaign_report.write(rows, a.out, wall, counts))
     return 0
 

@@ -47,6 +47,22 @@ def time_split(rows: pd.DataFrame) -> dict:
     return {k.removeprefix("time_"): float(v / total.sum()) for k, v in total.items()}
 
 
+def provenance(rows: pd.DataFrame, counts: dict) -> str:
+    """Where the rows come from: an earlier command, this one, reruns of failed runs; and
+    what is left to do."""
+    failed = int((rows["status"] != "ok").sum())
+    if counts.get("rerun"):
+        text = (f"{counts['skipped']} from an earlier command, {counts['rerun']} failed runs rerun now: "
+                f"{counts['ok']} ok, {counts['failed']} still failing")
+    else:
+        text = f"{counts['skipped']} from an earlier command, {counts['submitted']} now"
+    if counts.get("missing"):
+        text += f"; {counts['missing']} runs of the spec not run yet, a run without --rerun-failed runs them"
+    elif failed and not counts.get("rerun"):
+        text += f"; {failed} failed, --rerun-failed runs them again"
+    return text
+
+
 def markdown(rows: pd.DataFrame, wall: float, counts: dict) -> str:
     lines = ["| valve | runway | runs | failed | stop distance mean [m] | min [m] | max [m] "
              "| efficiency mean | efficiency min |", "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
@@ -63,7 +79,7 @@ def markdown(rows: pd.DataFrame, wall: float, counts: dict) -> str:
     split = time_split(rows)
     ran = counts["submitted"]
     rate = ran / wall if wall > 0 else 0.0
-    lines += ["", f"{len(rows)} runs ({counts['skipped']} from an earlier command, {ran} now) in {wall:.1f} s of "
+    lines += ["", f"{len(rows)} runs ({provenance(rows, counts)}) in {wall:.1f} s of "
               f"wall time: {rate:.3f} runs/s. Time inside a run: valve FMU {100 * split['valve']:.0f} %, "
               f"wheel FMU {100 * split['wheel']:.0f} %, "
               + (f"brake FMU {100 * split['brake']:.0f} %, " if "brake" in split else "")

@@ -54,11 +54,13 @@ def metrics(r: dict, run: Run, v_stop: float) -> dict:
 
 
 def run_one(run: Run, valve_fmu: str, wheel_fmu: str, valve_items: dict, h: float, v_stop: float,
-            coupling: str = "rig", brake_fmu: str | None = None) -> dict:
+            coupling: str = "rig", brake_fmu: str | None = None, brake: str = "python") -> dict:
     """The results row of one run: its key and settings, the valve parameters it used, the
     metrics (NaN when failed), the status and where the run's wall time went. coupling
-    "port" runs it through the valve's brake port with the aircraft brake FMU brake_fmu (and
-    adds the brake's time, time_brake)."""
+    "port" runs it through the valve's brake port (and adds the brake's time, time_brake).
+    brake "python" is the pythonfmu wheel (wheel_fmu) and, through the port, the aircraft
+    brake FMU brake_fmu; "fmu" the compiled brake and wheel, brake_fmu = MainGearBrake.fmu.
+    The paths are .fmu files or directories of extracted FMUs."""
     row = dict(key=run.key, valve=run.valve, runway=run.runway, speed=run.speed, mass=run.mass,
                gains=run.gains, sample=run.sample, **run.valve_parameters)
     timing, log = {}, []
@@ -68,7 +70,7 @@ def run_one(run: Run, valve_fmu: str, wheel_fmu: str, valve_items: dict, h: floa
                        valve=valve_items[run.valve], wheel_fmu=wheel_fmu, valve_fmu=valve_fmu,
                        valve_parameters=run.valve_parameters, wheel_parameters={"m": run.mass},
                        antiskid_gains=run.antiskid_gains, v_stop=v_stop, timing=timing, log=log,
-                       load=coupling, brake_fmu=brake_fmu)
+                       load=coupling, brake=brake, brake_fmu=brake_fmu)
         row.update(metrics(r, run, v_stop), status="ok")
     except Exception as e:  # an FMU's error status, a wheel model error, no stop: recorded
         said = "".join(f" ({note})" for note in getattr(e, "__notes__", []))

@@ -42,10 +42,17 @@ DEFAULT_TOLERANCES = (
 )
 DISTRIBUTIONS = ("normal", "uniform")
 KEYS = {"valves", "runways", "speeds", "samples", "seed", "masses", "antiskid", "tolerance", "parameters",
-        "h", "t_max", "v_stop", "coupling"}
+        "h", "t_max", "v_stop", "coupling", "brake"}
 # rig: the valve's own actuator with the light wheel (cosim/master.py); port: the valve's
 # hydraulic brake port, the aircraft brake FMU and the transport wheel (cosim/brake_port.py)
 COUPLINGS = ("rig", "port")
+# fmu: the compiled brake and wheel (MainGearBrake.fmu, built by `cargo xtask fmu`); python: the
+# pythonfmu models, Wheel.py (and AircraftBrake.py through the port). Issue 25 makes the
+# compiled one the default: this constant is the one place that says so.
+BRAKES = ("fmu", "python")
+DEFAULT_BRAKE = "fmu"
+COMPILED_BRAKE_FMU = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "target", "fmu",
+                                  "MainGearBrake.fmu")
 TRANSPORT_MASS = 16000.0  # kg, brake_port.TRANSPORT_WHEEL["m"], the default mass of a port campaign
 
 
@@ -107,6 +114,7 @@ class Spec:
     valve_items: dict  # valve name -> value of the FMU's enumeration
     nominal: dict  # parameter name -> start value in the FMU's model description
     coupling: str = "rig"
+    brake: str = "python"
 
     def fingerprint(self) -> str:
         """A hash of everything that decides a run's numbers besides its key: results written
@@ -116,6 +124,8 @@ class Spec:
                     v_stop=self.v_stop)
         if self.coupling != "rig":  # rig campaigns keep the fingerprint they had before the key existed
             what["coupling"] = self.coupling
+        if self.brake != "python":  # results written before the key were all the pythonfmu models'
+            what["brake"] = self.brake
         return hashlib.sha256(json.dumps(what, sort_keys=True).encode()).hexdigest()[:16]
 
     def draws(self, valve: str, sample: int) -> dict:
@@ -161,9 +171,10 @@ def peak_friction(runway: str) -> float:
     return c1 * (1.0 - math.exp(-c2 * s)) - c3 * s
 
 
-def load_spec(path: str, valve_fmu: str) -> Spec:
-    """Read and check SPEC.toml against the valve FMU's model description; SpecError says
-    what is wrong."""
+def load_spec(path: str, valve_fmu: str, brake_fmu: str = COMPILED_BRAKE_FMU) -> Spec:
+    """Read and check SPEC.toml against the valve FMU's model description, and that the
+    compiled brake FMU `brake_fmu` exists if the spec's brake is "fmu"; SpecError says what
+    is wrong."""
     try:
         with open(path, "rb") as f:
             raw = tomllib.load(f)
@@ -186,6 +197,7 @@ def load_spec(path: str, valve_fmu: str) -> Spec:
     coupling = raw.get("coupling", "rig")
     if coupling not in COUPLINGS:
         raise SpecError(f"unknown coupling {coupling!r}; known: {list(COUPLINGS)}")
+    brake = _brake(raw, brake_fmu)
     default_mass = TRANSPORT_MASS if coupling == "port" else wheel_default("m")
     masses = _positive_list(raw, "masses", "kg") if "masses" in raw else [default_mass]
     samples, seed = _integer(raw, "samples", 1), _integer(raw, "seed", 0)
@@ -198,7 +210,18 @@ def load_spec(path: str, valve_fmu: str) -> Spec:
     nominal = {t.parameter: float(variables[t.parameter].start) for t in tolerances}
     nominal.update({n: v for n, v in parameters.items() if n in nominal})
     return Spec(valves, runways, speeds, samples, seed, masses, antiskid, tolerances, parameters, h, t_max,
-                v_stop, items, nominal, coupling)
+                v_stop, items, nominal, coupling, brake)
+
+
+def _brake(raw: dict[str, Any], brake_fmu: str) -> str:
+    brake = raw.get("brake", DEFAULT_BRAKE)
+    if brake not in BRAKES:
+        raise SpecError(f"unknown brake {brake!r}; known: {list(BRAKES)}")
+    if brake == "fmu" and not os.path.isfile(brake_fmu):
+        how = "" if "brake" in raw else f" (brake = {DEFAULT_BRAKE!r} is the default)"
+        raise SpecError(f"brake = \"fmu\" needs the compiled brake {brake_fmu}{how}: build it with "
+                        f"`cargo xtask fmu`, or give brake = \"python\"")
+    return brake
 
 
 def _names(raw: dict[str, Any], key: str, known: Collection[str]) -> list[str]:

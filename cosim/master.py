@@ -92,11 +92,14 @@ def _collecting_callbacks(log: list[str] | None) -> fmi2CallbackFunctions:
 class Slave:
     """An instantiated co-simulation FMU with its value references, types and start values by
     name, and the directory it was extracted to; with a list `log`, its log messages are
-    appended to it ("instance: message") instead of printed."""
+    appended to it ("instance: message") instead of printed. `path` is the .fmu file, or
+    the directory of an FMU already extracted (kept when the instance is freed: a campaign's
+    worker extracts each FMU once, cosim/campaign_worker.py)."""
 
     def __init__(self, path: str, name: str, log: list[str] | None = None) -> None:
         md = read_model_description(path)
-        self.unzipped = extract(path)
+        self.owns_directory = not os.path.isdir(path)
+        self.unzipped = extract(path) if self.owns_directory else path
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.unzipped,
                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
         self.ref = {v.name: v.valueReference for v in md.modelVariables}
@@ -122,13 +125,14 @@ class Slave:
 
     def free(self) -> None:
         """Terminate (if it can still be: not after an error) and free the instance, remove the
-        extracted files."""
+        files it extracted."""
         try:
             self.fmu.terminate()
         except FMICallException:
             pass
         self.fmu.freeInstance()
-        shutil.rmtree(self.unzipped, ignore_errors=True)
+        if self.owns_directory:
+            shutil.rmtree(self.unzipped, ignore_errors=True)
 
 
 def initialise_valve(valve_fmu: Slave, wheel: Slave, valve: int, p_supply: float | None,
@@ -162,7 +166,7 @@ def run(h: float = 1e-3, t_end: float = 5.0, v0: float = 70.0, surface: int = 1,
         valve_parameters: dict[str, float] | None = None, wheel_parameters: dict[str, float] | None = None,
         antiskid_gains: dict[str, float] | None = None, v_stop: float = 0.0, timing: dict[str, float] | None = None,
         log: list[str] | None = None, load: str = "rig", brake_fmu: str | None = None,
-        brake_parameters: dict[str, float] | None = None) -> dict[str, np.ndarray]:
+        brake_parameters: dict[str, float] | None = None, brake: str = "python") -> dict[str, np.ndarray]:
     """Run the rollout; returns a dict of arrays (time, the wheel's and valve's outputs,
     the current). fixed_current replaces pilot and anti-skid by a constant current;
     p_supply None keeps the valve's start supply. valve_parameters and wheel_parameters set
@@ -172,9 +176,12 @@ def run(h: float = 1e-3, t_end: float = 5.0, v0: float = 70.0, surface: int = 1,
     collects the FMUs' log messages. load "rig" is the valve's own actuator with the wheel's
     stack force as F_load; "port" couples the valve's brake port to the aircraft brake FMU
     (brake_fmu, built if None; brake_parameters by name) driving a transport wheel
-    (cosim/brake_port.py)."""
+    (cosim/brake_port.py). brake "python" is the brake and wheel of the pythonfmu models
+    (Wheel.py, AircraftBrake.py), the only one this master runs."""
     if load not in ("rig", "port"):
         raise ValueError(f"load = {load!r}: \"rig\" or \"port\"")
+    if brake != "python":
+        raise ValueError(f"brake = {brake!r}: this master runs the pythonfmu brake and wheel only (\"python\")")
     build_dir = None
     if wheel_fmu is None:
         build_dir = tempfile.mkdtemp()
