@@ -8,8 +8,9 @@ Client.upload_file registers). Those plugins stay registered on the scheduler: a
 joins later, or that its nanny starts again after it died, gets the bundle before it takes
 a task, which a one-off Client.run or a file sent with each task would not give; and they
 are part of distributed, so the scheduler and the workers can unpickle them without any
-code of ours. The plugins are named by the bundle's content hash: a campaign run again
-with the same code and FMUs replaces them instead of piling up copies.
+code of ours. The plugins are named by the bundle's content hash and registered as
+idempotent: a campaign run again with the same code and FMUs leaves them as they are
+instead of piling up copies.
 
 Failures come back as ClusterError, one line that names what is missing.
 """
@@ -95,8 +96,9 @@ def ship(client: "Client", bundle: str, entry: str) -> types.ModuleType:
     from distributed.diagnostics.plugin import SchedulerUploadFile, UploadFile
 
     try:
-        client.register_plugin(SchedulerUploadFile(bundle), name=entry)
-        client.register_plugin(UploadFile(bundle), name=entry)
+        for plugin in (SchedulerUploadFile(bundle), UploadFile(bundle)):
+            plugin.idempotent = True  # the name is the contents' hash: registered once is enough
+            client.register_plugin(plugin, name=entry)
     except Exception as e:  # a scheduler or worker that cannot write or import the bundle
         raise ClusterError(f"the cluster did not take the campaign's code ({os.path.basename(bundle)}): "
                            f"{_one_line(e)}") from None

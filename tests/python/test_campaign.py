@@ -1,8 +1,10 @@
 """Landing campaigns on Dask (cosim/campaign.py): a campaign on a 2-worker LocalCluster equals
 the same runs one after another, a worker process killed mid-campaign loses and duplicates
 nothing, an interrupted campaign resumes with only the missing runs, a failing run is
-recorded with its message, and a bad spec is refused before anything runs. Short stops
-(12-20 m/s) keep the rollouts under a second each.
+recorded with its message, failed runs are rerun (and only they) with --rerun-failed, the
+spec's brake key, and a bad spec is refused before anything runs. Short stops (12-20 m/s)
+keep the rollouts under a second each. On a cluster that shares nothing with the
+checkout: tests/python/test_campaign_cluster.py.
 """
 
 import os
@@ -17,11 +19,13 @@ import pytest
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(REPO, "cosim"))
 import campaign  # noqa: E402
+import campaign_report  # noqa: E402
 import master  # noqa: E402
 from campaign_run import METRICS, antiskid_efficiency, run_one  # noqa: E402
-from campaign_spec import G, SpecError, load_spec, peak_friction  # noqa: E402
+from campaign_spec import COMPILED_BRAKE_FMU, DEFAULT_BRAKE, G, SpecError, load_spec, peak_friction  # noqa: E402
 
 SMALL = """
+brake = "python"
 valves = ["TSBPSV", "prototype"]
 runways = ["dry"]
 speeds = [12.0]
@@ -76,7 +80,7 @@ def test_cluster_equals_sequential(tmp_path, client, wheel):
     spec = load_spec(write_spec(tmp_path, SMALL), master.VALVE_FMU)
     out = str(tmp_path / "r.parquet")
     counts = campaign.run_campaign(spec, out, client, master.VALVE_FMU, wheel)
-    assert counts == dict(total=4, skipped=0, submitted=4, ok=4, failed=0)
+    assert counts == dict(total=4, skipped=0, submitted=4, ok=4, failed=0, rerun=0, missing=0)
     got = by_key(pd.read_parquet(out))
     want = by_key(sequential(spec, wheel))
     assert list(got.index) == sorted(r.key for r in spec.runs())
@@ -144,6 +148,107 @@ absolute = 1.0
     assert failed["status"].startswith("failed: ") and "spool.underlap" in failed["status"], failed["status"]
     assert np.isnan(failed["stop_distance"])
     assert rows.loc["TSBPSV/dry/v12/m1500/g0/s0", "status"] == "ok"
+
+
+def guid_mismatch_copy(fmu, out):
+    """A copy of the valve FMU whose model description gives another GUID: the FMU refuses to
+    instantiate (fmi2Instantiate returns NULL, 'GUID ... does not match'), every run fails."""
+    import re
+    import zipfile
+
+    with zipfile.ZipFile(fmu) as zi, zipfile.ZipFile(out, "w") as zo:
+        for item in zi.infolist():
+            data = zi.read(item.filename)
+            if item.filename == "modelDescription.xml":
+                data = re.sub(rb'guid="[^"]*"', b'guid="{00000000-0000-0000-0000-000000000000}"', data, count=1)
+            zo.writestr(item, data)
+    return out
+
+
+def test_rerun_failed_reruns_only_the_failed_runs(tmp_path, client, wheel):
+    """One run done, the other three failed (a valve FMU that refuses to instantiate): a plain
+    rerun submits nothing (failed runs count as done), --rerun-failed with the same broken
+    FMU reruns the three and they still fail, with the fixed FMU it reruns the three, the
+    done run untouched, and the rows then equal the runs one after another."""
+    spec = load_spec(write_spec(tmp_path, SMALL), master.VALVE_FMU)
+    out = str(tmp_path / "r.parquet")
+    broken = guid_mismatch_copy(master.VALVE_FMU, str(tmp_path / "broken.fmu"))
+
+    def interrupt(row, client):
+        raise Stop
+
+    with pytest.raises(Stop):
+        campaign.run_campaign(spec, out, client, master.VALVE_FMU, wheel, on_row=interrupt)
+    done = pd.read_parquet(out)
+    assert campaign.run_campaign(spec, out, client, broken, wheel)["failed"] == 3
+    failed = by_key(pd.read_parquet(out))
+    assert (failed.drop(done["key"])["status"].str.contains("Failed to instantiate")).all()
+    assert campaign.run_campaign(spec, out, client, master.VALVE_FMU, wheel)["submitted"] == 0
+    counts = campaign.run_campaign(spec, out, client, broken, wheel, rerun_failed=True)
+    assert counts == dict(total=4, skipped=1, submitted=3, ok=0, failed=3, rerun=3, missing=0)
+    assert len(pd.read_parquet(out)) == 4
+    counts = campaign.run_campaign(spec, out, client, master.VALVE_FMU, wheel, rerun_failed=True)
+    assert counts == dict(total=4, skipped=1, submitted=3, ok=3, failed=0, rerun=3, missing=0)
+    rows = pd.read_parquet(out)
+    assert sorted(rows["key"]) == sorted(r.key for r in spec.runs()) and (rows["status"] == "ok").all()
+    pd.testing.assert_series_equal(by_key(rows).loc[done["key"][0]], by_key(done).iloc[0])
+    columns = list(METRICS) + [t.parameter for t in spec.tolerances]
+    assert np.array_equal(by_key(rows)[columns].to_numpy(), by_key(sequential(spec, wheel))[columns].to_numpy())
+    said = campaign_report.provenance(rows, counts)
+    assert "1 from an earlier command, 3 failed runs rerun now: 3 ok, 0 still failing" in said, said
+    assert campaign.run_campaign(spec, out, client, master.VALVE_FMU, wheel, rerun_failed=True)["submitted"] == 0
+
+
+def test_rerun_failed_on_the_command_line(tmp_path):
+    """--rerun-failed without a results file is refused (exit code 2, nothing written)."""
+    out = tmp_path / "r.parquet"
+    p = subprocess.run([sys.executable, os.path.join(REPO, "cosim", "campaign.py"), "--spec",
+                        write_spec(tmp_path, SMALL), "--out", str(out), "--rerun-failed"],
+                       capture_output=True, text=True, timeout=60)
+    assert p.returncode == 2 and "nothing to rerun" in p.stderr and len(p.stderr.splitlines()) == 1, p.stderr
+    assert not out.exists()
+
+
+def test_brake_key(tmp_path):
+    """brake = "python" is the pythonfmu wheel with the fingerprint of the campaigns before the
+    key; "fmu" (and no key: DEFAULT_BRAKE) needs the compiled brake FMU, refused in one line
+    naming `cargo xtask fmu` where it is missing, and changes the fingerprint."""
+    python = load_spec(write_spec(tmp_path, SMALL), master.VALVE_FMU)
+    assert python.brake == "python"
+    no_key = SMALL.replace('brake = "python"\n', "")
+    absent = str(tmp_path / "MainGearBrake.fmu")
+    for text in (no_key, SMALL.replace('"python"', '"fmu"')):
+        assert DEFAULT_BRAKE == "fmu"
+        with pytest.raises(SpecError, match=r"needs the compiled brake .*MainGearBrake.fmu.*`cargo xtask fmu`"):
+            load_spec(write_spec(tmp_path, text), master.VALVE_FMU, absent)
+        # the check is for the file only: any file stands in for it here
+        fmu = load_spec(write_spec(tmp_path, text), master.VALVE_FMU, master.VALVE_FMU)
+        assert fmu.brake == "fmu" and fmu.fingerprint() != python.fingerprint()
+    with pytest.raises(SpecError, match=r"unknown brake 'rust'; known: \['fmu', 'python'\]"):
+        load_spec(write_spec(tmp_path, SMALL.replace('"python"', '"rust"')), master.VALVE_FMU)
+    # the rig fingerprint of the results written before the brake and coupling keys existed
+    assert python.fingerprint() == load_spec(write_spec(tmp_path, SMALL + 'coupling = "rig"\n'),
+                                             master.VALVE_FMU).fingerprint()
+
+
+def test_compiled_brake_campaign(tmp_path, client, wheel):
+    """brake = "fmu": the campaign with the compiled brake and wheel (MainGearBrake.fmu, from
+    `cargo xtask fmu`) against the same runs with the pythonfmu wheel. Skipped only where the
+    FMU is absent outside CI; under CI=true an absent FMU fails the test. The bound is issue
+    24's agreement of the compiled brake with the pythonfmu wheel (stop distance within 0.5 %)."""
+    if not os.path.isfile(COMPILED_BRAKE_FMU):
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"{COMPILED_BRAKE_FMU} is missing: `cargo xtask fmu` builds it")
+        pytest.skip(f"{COMPILED_BRAKE_FMU} is missing: `cargo xtask fmu` builds it")
+    python = load_spec(write_spec(tmp_path, SMALL, "python.toml"), master.VALVE_FMU)
+    fmu = load_spec(write_spec(tmp_path, SMALL.replace('"python"', '"fmu"'), "fmu.toml"), master.VALVE_FMU)
+    out = {b: str(tmp_path / f"{b}.parquet") for b in ("python", "fmu")}
+    assert campaign.run_campaign(python, out["python"], client, master.VALVE_FMU, wheel)["ok"] == 4
+    counts = campaign.run_campaign(fmu, out["fmu"], client, master.VALVE_FMU, wheel, brake_fmu=COMPILED_BRAKE_FMU)
+    rows = {b: by_key(pd.read_parquet(path)) for b, path in out.items()}
+    assert counts["ok"] == 4, rows["fmu"]["status"].tolist()
+    ratio = rows["fmu"]["stop_distance"] / rows["python"]["stop_distance"]
+    assert (abs(ratio - 1.0) < 5e-3).all(), ratio
 
 
 def test_fmu_discard_is_recorded(tmp_path, wheel):

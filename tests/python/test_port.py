@@ -418,6 +418,7 @@ runways = ["dry"]
 speeds = [15.0]
 samples = 1
 seed = 11
+brake = "python"
 """
 
 
