@@ -20,8 +20,9 @@
 //!   data and step-metric targets (`validation/calibrate.py`, arguments passed through; exits
 //!   with its exit code, 2 for bad input).
 //! - `cargo xtask campaign --spec SPEC.toml --out RESULTS.parquet [--scheduler ADDRESS]
-//!   [--workers N]`: builds the FMU and runs the landing campaign of the spec on Dask
-//!   (`cosim/campaign.py`, arguments passed through; exits with its exit code, 2 for a bad spec).
+//!   [--workers N] [--rerun-failed]`: builds the FMU and runs the landing campaign of the spec
+//!   on Dask, the code and FMUs shipped to the workers (`cosim/campaign.py`, arguments passed
+//!   through; exits with its exit code, 2 for a bad spec, 3 for a cluster that cannot run it).
 //! - `cargo xtask compat`: builds the FMU and the same source with the prototype as its
 //!   default valve (`BPSV_VALVE=prototype`, `target/fmu/prototype/`), writes the
 //!   compatibility folder in the FMI Cross-Check layout,
