@@ -124,8 +124,8 @@ def run_campaign(
         return counts
     fmus = {"valve": valve_fmu, "wheel": wheel_fmu, **({"brake": brake_fmu} if brake_fmu else {})}
     futures = _submit(client, spec, todo, out, fmus)
-    bar = tqdm(total=len(todo), unit="run", desc="rerun failed" if rerun_failed else "campaign", dynamic_ncols=True,
-               initial=0 if rerun_failed else len(rows))
+    bar = tqdm(total=len(todo) if rerun_failed else counts["total"], initial=0 if rerun_failed else len(rows),
+               unit="run", desc="rerun failed" if rerun_failed else "campaign", dynamic_ncols=True)
     try:
         for future in as_completed(futures):
             try:
@@ -207,7 +207,7 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         client.close()
     wall = time.perf_counter() - t0
-    rows = pd.read_parquet(a.out) if os.path.exists(a.out) else pd.DataFrame()
+    rows = pd.read_parquet(a.out)
     print(campaign_report.write(rows, a.out, wall, counts))
     return 0
 

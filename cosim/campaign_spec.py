@@ -182,6 +182,8 @@ def load_spec(path: str, valve_fmu: str, brake_fmu: str = COMPILED_BRAKE_FMU) ->
         raise SpecError(f"cannot read it: {e.strerror}") from e
     except tomllib.TOMLDecodeError as e:
         raise SpecError(f"not valid TOML: {e}") from e
+    if not os.path.isfile(valve_fmu):
+        raise SpecError(f"the valve FMU {valve_fmu} is missing: build it with `cargo xtask fmu`")
     md = read_model_description(valve_fmu)
     variables = {v.name: v for v in md.modelVariables}
     items = {i.name: int(i.value) for t in md.typeDefinitions if t.name == "ValveType" for i in t.items}

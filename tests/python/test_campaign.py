@@ -212,7 +212,8 @@ def test_rerun_failed_on_the_command_line(tmp_path):
 def test_brake_key(tmp_path):
     """brake = "python" is the pythonfmu wheel with the fingerprint of the campaigns before the
     key; "fmu" (and no key: DEFAULT_BRAKE) needs the compiled brake FMU, refused in one line
-    naming `cargo xtask fmu` where it is missing, and changes the fingerprint."""
+    naming `cargo xtask fmu` where it is missing, and changes the fingerprint; a missing
+    valve FMU is refused the same way."""
     python = load_spec(write_spec(tmp_path, SMALL), master.VALVE_FMU)
     assert python.brake == "python"
     no_key = SMALL.replace('brake = "python"\n', "")
@@ -224,6 +225,8 @@ def test_brake_key(tmp_path):
         # the check is for the file only: any file stands in for it here
         fmu = load_spec(write_spec(tmp_path, text), master.VALVE_FMU, master.VALVE_FMU)
         assert fmu.brake == "fmu" and fmu.fingerprint() != python.fingerprint()
+    with pytest.raises(SpecError, match=r"the valve FMU .*none.fmu is missing: build it with `cargo xtask fmu`"):
+        load_spec(write_spec(tmp_path, SMALL), str(tmp_path / "none.fmu"))
     with pytest.raises(SpecError, match=r"unknown brake 'rust'; known: \['fmu', 'python'\]"):
         load_spec(write_spec(tmp_path, SMALL.replace('"python"', '"rust"')), master.VALVE_FMU)
     # the rig fingerprint of the results written before the brake and coupling keys existed
