@@ -88,6 +88,12 @@ def _todo(rows: pd.DataFrame, spec: Spec, rerun_failed: bool) -> tuple[list, dic
     return todo, counts
 
 
+def _plain(value: object) -> int | float:
+    """A number of the standard library (a draw is a numpy float, which the scheduler would
+    need numpy to unpickle); a whole-number parameter stays an int."""
+    return value if isinstance(value, int) else float(value)
+
+
 def _submit(client: "Client", spec: Spec, todo: list, out: str, fmus: dict[str, str]) -> list:
     """Ship the bundle of code and FMUs (campaign_cluster.py) and submit one task per run of
     `todo`: a task names the bundle's entry, the run as plain values and the FMUs by hash,
@@ -97,7 +103,7 @@ def _submit(client: "Client", spec: Spec, todo: list, out: str, fmus: dict[str, 
     bundle, entry, shas = campaign_cluster.write_bundle(fmus, bundle_dir)
     worker = campaign_cluster.ship(client, bundle, entry)
     plain = [dict(valve=r.valve, runway=r.runway, speed=float(r.speed), mass=float(r.mass), gains=r.gains,
-                  sample=r.sample, valve_parameters={k: float(v) for k, v in r.valve_parameters.items()},
+                  sample=r.sample, valve_parameters={k: _plain(v) for k, v in r.valve_parameters.items()},
                   antiskid_gains=dict(r.antiskid_gains), t_max=float(r.t_max)) for r in todo]
     return client.map(worker.run_task, plain, fmus=shas, valve_items=spec.valve_items, h=spec.h,
                       v_stop=spec.v_stop, coupling=spec.coupling, brake=spec.brake,
@@ -131,7 +137,7 @@ def run_campaign(
             try:
                 row = future.result()
             except Exception as e:  # run_one records a run's own failures: this is the cluster's
-                raise ClusterError(f"the cluster lost {future.key}: {campaign_cluster._one_line(e)}; {out} "
+                raise ClusterError(f"the cluster lost {future.key}: {campaign_cluster.one_line(e)}; {out} "
                                    "holds the runs that finished, rerun to complete it") from None
             if rerun_failed:
                 rows = rows[rows["key"] != row["key"]]

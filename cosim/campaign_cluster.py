@@ -84,7 +84,7 @@ def connect(scheduler: str | None, workers: int | None) -> "Client":
         try:
             return Client(scheduler)
         except (OSError, TimeoutError) as e:
-            raise ClusterError(f"cannot reach the Dask scheduler at {scheduler}: {_one_line(e)}") from None
+            raise ClusterError(f"cannot reach the Dask scheduler at {scheduler}: {one_line(e)}") from None
     n = workers or os.cpu_count() or 1
     return Client(LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None))
 
@@ -101,7 +101,7 @@ def ship(client: "Client", bundle: str, entry: str) -> types.ModuleType:
             client.register_plugin(plugin, name=entry)
     except Exception as e:  # a scheduler or worker that cannot write or import the bundle
         raise ClusterError(f"the cluster did not take the campaign's code ({os.path.basename(bundle)}): "
-                           f"{_one_line(e)}") from None
+                           f"{one_line(e)}") from None
     if bundle not in sys.path:
         sys.path.insert(0, bundle)
     module = importlib.import_module(entry)
@@ -113,7 +113,7 @@ def ship(client: "Client", bundle: str, entry: str) -> types.ModuleType:
     try:
         lacking = {w: said for w, said in client.run(module.check).items() if said is not None}
     except Exception as e:
-        raise ClusterError(f"the workers could not run the campaign's check: {_one_line(e)}") from None
+        raise ClusterError(f"the workers could not run the campaign's check: {one_line(e)}") from None
     if lacking:
         worker, said = sorted(lacking.items())[0]
         others = f" (and {len(lacking) - 1} more workers)" if len(lacking) > 1 else ""
@@ -122,6 +122,6 @@ def ship(client: "Client", bundle: str, entry: str) -> types.ModuleType:
     return module
 
 
-def _one_line(e: BaseException) -> str:
+def one_line(e: BaseException) -> str:
     text = str(e).strip().splitlines()
     return f"{type(e).__name__}: {text[0] if text else ''}".rstrip(": ")
