@@ -20,13 +20,15 @@
 pub mod actuator;
 pub mod jet_pipe;
 pub mod line;
-pub mod oil;
 pub mod prototype;
 pub mod relief_valve;
 pub mod smooth;
 pub mod spool;
 pub mod torque_motor;
 pub mod transmission_line;
+
+/// The oil's compressibility law, shared with the brake (the workspace crate `fluid/`).
+pub use hydraulic_fluid as oil;
 
 mod equilibrium;
 mod layout;
@@ -39,11 +41,26 @@ pub use layout::Layout;
 
 pub use crate::simulation::ModelError;
 
-use crate::interface::{vr, CommunicationPoints, Inputs, LoadType, Outputs, Parameters, ValveType, STATES};
+use crate::interface::{
+    vr, CommunicationPoints, Inputs, LoadType, OilParameters, Outputs, Parameters, ValveType, STATES,
+};
 use crate::simulation::{Delay, Model, SolverSettings};
 use line::Line;
 use oil::Oil;
 use transmission_line::TransmissionLine;
+
+/// The oil law of the valve's `oil.*` parameters.
+impl From<&OilParameters> for oil::Properties {
+    fn from(p: &OilParameters) -> oil::Properties {
+        oil::Properties {
+            beta: p.beta,
+            air_fraction: p.air_fraction,
+            polytropic_index: p.polytropic_index,
+            p_atm: p.p_atm,
+            p_vapour: p.p_vapour,
+        }
+    }
+}
 
 /// The assembled valve-actuator-return-line system: parameters and what is derived from them.
 #[derive(Clone, Debug, PartialEq)]

@@ -1,6 +1,6 @@
 //! The oil's compressibility: liquid with entrained air bubbles that hold the oil's vapour,
 //! so that its compliance grows without bound as the pressure falls to the vapour pressure
-//! and no volume can be driven below it (validation/MODEL.md, "Air release and cavitation").
+//! and no volume can be driven below it (the valve's validation/MODEL.md, "Air release and cavitation").
 //!
 //! Per unit of a node's volume, with the gauge pressure `p` and `z = p + p_atm − p_v` the
 //! air's partial pressure in the bubbles (absolute pressure less the vapour's):
@@ -22,10 +22,23 @@
 //! compliance, and `c` stays C¹. Above it the bubbles hold `α·z0/z_f` (500 node volumes at
 //! α = 0.5 %, one at α = 10⁻⁵): a separating column's cavity grows at the vapour pressure.
 
-use crate::interface::OilParameters;
-
 /// Air partial pressure [Pa] where the gas law hands over to its linear continuation.
 const FLOOR: f64 = 1.0;
+
+/// What the law is made of: the oil's properties (SI, pressures absolute).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Properties {
+    /// Bulk modulus of the air-free liquid `β` [Pa].
+    pub beta: f64,
+    /// Entrained air volume fraction at atmospheric pressure `α` [1].
+    pub air_fraction: f64,
+    /// Polytropic index `n` of the entrained air [1].
+    pub polytropic_index: f64,
+    /// Absolute pressure of the gauge reference [Pa].
+    pub p_atm: f64,
+    /// Absolute vapour pressure of the oil [Pa], below `p_atm`.
+    pub p_vapour: f64,
+}
 
 /// The compressibility law, derived once from the oil's parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,8 +61,10 @@ pub struct Oil {
 }
 
 impl Oil {
-    /// The law of `p`'s parameters; `p_vapour < p_atm` is checked by [`super::Valve::new`].
-    pub fn new(p: &OilParameters) -> Oil {
+    /// The law of the properties `p` (anything that converts into [`Properties`], such as a
+    /// model's generated oil parameters); `p_vapour < p_atm` is the caller's to check.
+    pub fn new(p: impl Into<Properties>) -> Oil {
+        let p: Properties = p.into();
         let z0 = p.p_atm - p.p_vapour;
         let inv_n = 1.0 / p.polytropic_index;
         let isothermal = p.polytropic_index == 1.0;
@@ -104,6 +119,7 @@ impl Oil {
     }
 
     /// Stored volume per unit volume `S(p)` (`S(0) = 0`), whose derivative is [`Oil::compliance`].
+    #[inline]
     pub fn stored(&self, p: f64) -> f64 {
         let z = p + self.z0;
         if z >= self.z_floor {
@@ -113,20 +129,71 @@ impl Oil {
             self.liquid * p + self.s_floor - self.c_floor * d * (1.0 + 0.5 * self.slope_floor * d)
         }
     }
+
+    /// The gauge pressure `p` at which `S(p) = s` (`S` rises strictly where `β` is finite):
+    /// the inverse of [`Oil::stored`], for a model whose state is a stored volume. Isothermal
+    /// (`n = 1`) above the floor `L·z² + b·z − α·z0 = 0` (`L = (1 − α)/β`, `b = α − L·z0 − s`)
+    /// in the cancellation-free form; otherwise Newton's method from above, where `S` is
+    /// concave in `z` and the iterates fall monotonically; below the floor the quadratic of
+    /// the continuation.
+    pub fn pressure(&self, s: f64) -> f64 {
+        let (l, a, z0) = (self.liquid, self.air, self.z0);
+        if a == 0.0 {
+            return s / l;
+        }
+        let s_floor_total = self.stored(self.z_floor - z0);
+        if s >= s_floor_total {
+            let z = if self.isothermal {
+                let b = a - l * z0 - s;
+                let root = (b * b + 4.0 * l * a * z0).sqrt();
+                if b < 0.0 {
+                    (root - b) / (2.0 * l)
+                } else {
+                    2.0 * a * z0 / (b + root)
+                }
+            } else {
+                self.newton(s)
+            };
+            return z.max(self.z_floor) - z0;
+        }
+        // Below the floor S = L·p + s_f − c_f·d·(1 + d·slope/2), d = z_f − z: a quadratic in d.
+        let k = 0.5 * self.c_floor * self.slope_floor;
+        let rest = s - l * (self.z_floor - z0) - self.s_floor;
+        let lin = l + self.c_floor;
+        let d = -2.0 * rest / (lin + (lin * lin - 4.0 * k * rest).sqrt());
+        self.z_floor - d - z0
+    }
+
+    /// `z ≥ z_f` with `S(z − z0) = s` by Newton's method (polytropic air).
+    fn newton(&self, s: f64) -> f64 {
+        let mut z = (self.z0 + s / self.liquid).max(self.z_floor);
+        for _ in 0..100 {
+            let p = z - self.z0;
+            let step = (self.stored(p) - s) / self.compliance(p);
+            z = (z - step).max(self.z_floor);
+            if step.abs() <= 1e-13 * z {
+                break;
+            }
+        }
+        z
+    }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::Oil;
-    use crate::interface::Parameters;
+    use super::{Oil, Properties};
+
+    /// The valve's default oil (modelDescription/BrakePressureServoValve.xml, `oil.*`).
+    const DEFAULT: Properties =
+        Properties { beta: 1.7e9, air_fraction: 0.005, polytropic_index: 1.0, p_atm: 101325.0, p_vapour: 1000.0 };
 
     #[test]
     fn compliance_is_the_derivative_of_the_stored_volume_and_stays_finite_and_positive() {
         for (air, n) in [(0.005, 1.0), (0.01, 1.4), (0.0, 1.0)] {
-            let mut p = Parameters::default().oil;
+            let mut p = DEFAULT;
             p.air_fraction = air;
             p.polytropic_index = n;
-            let oil = Oil::new(&p);
+            let oil = Oil::new(p);
             assert_eq!(oil.stored(0.0), 0.0);
             for pg in [-2e5, -1e5, -9.9e4, 0.0, 6e5, 1e7] {
                 let (b, c) = (oil.bulk_modulus(pg), oil.compliance(pg));
@@ -163,12 +230,23 @@ mod tests {
 
     #[test]
     fn without_air_the_law_is_the_constant_bulk_modulus() {
-        let mut p = Parameters::default().oil;
+        let mut p = DEFAULT;
         p.air_fraction = 0.0;
-        let oil = Oil::new(&p);
+        let oil = Oil::new(p);
         for pg in [-1e6, 0.0, 1e5, 1e7] {
             assert_eq!(oil.compliance(pg), 1.0 / p.beta);
             assert!((oil.stored(pg) - pg / p.beta).abs() <= 1e-15 * (1.0 + pg.abs() / p.beta));
+        }
+    }
+
+    #[test]
+    fn pressure_inverts_the_stored_volume() {
+        for (air, n) in [(0.005, 1.0), (0.01, 1.4), (0.0, 1.0), (1e-5, 1.0)] {
+            let oil = Oil::new(Properties { air_fraction: air, polytropic_index: n, ..DEFAULT });
+            for pg in [-100_324.5, -1.2e5, -9.9e4, -5e4, 0.0, 1.0, 6e5, 3e6, 2e7] {
+                let back = oil.pressure(oil.stored(pg));
+                assert!((back - pg).abs() <= 1e-9 * pg.abs().max(1e3), "{air} {n}: p({pg}) = {back}");
+            }
         }
     }
 }
