@@ -9,8 +9,5 @@
 //! - [`model`]: the brake, one component per module, `impl Model for Brake`;
 //! - [`interface`]: the tables generated from `modelDescription/MainGearBrake.xml`.
 
-// The generated interface names the core's modules by these paths.
-pub use fmu_core::{fmi, simulation};
-
 pub mod interface;
 pub mod model;
