@@ -69,7 +69,6 @@
 
     <!-- the port -->
     <Variable name="brake_port.Zc" type="Real" causality="parameter" variability="fixed" unit="Pa.s/m3" start="4.19e10" min="1e6" max="1e14" source="the valve's calculated parameter brake_port.Zc for its default 1.5 m, 6 mm brake line (validation/COSIMULATION.md); set it from the valve" description="coupling = port: characteristic impedance of the valve's brake line"/>
-    <Variable name="brake_port.p0" type="Real" causality="parameter" variability="fixed" unit="Pa" displayUnit="MPa" start="0" min="-101325" max="4e7" source="chosen: set it to the valve's brake_port.c after its initialization (the brake at rest at that pressure, q = 0)" description="coupling = port: initial pressure; the brake starts at rest there"/>
 
     <!-- pistons -->
     <Variable name="pistons.n" type="Integer" causality="parameter" variability="fixed" start="7" min="1" max="32" source="chosen: one of the two independent sets of seven pistons of an A320-class main-gear brake (cosim/AircraftBrake.py n_pistons)" description="number of pistons fed by the port, moving together"/>
