@@ -135,7 +135,7 @@ fn a_locked_wheel_decelerates_at_mu_of_full_slip_times_g_and_does_not_roll_back(
             p.clone(),
             Inputs { y_piston: 0.02, ..Inputs::default() },
             Inputs { y_piston: 0.02, ..Inputs::default() },
-            12.0,
+            16.0,
         );
         let c = tyre::coefficients(runway);
         let mu1 = c.0 * (1.0 - (-c.1).exp()) - c.2;
