@@ -21,6 +21,8 @@ fn main() {
     write(&out.join("modelDescription3.xml"), &generated.model_description3);
     write(&out.join("index.html"), &generated.documentation);
     write(&out.join("variables.rs"), &generated.rust_code);
+    // Empty where the source declares no terminal: xtask packages the file only if it has content.
+    write(&out.join("terminalsAndIcons.xml"), generated.terminals_and_icons.as_deref().unwrap_or(""));
 }
 
 fn fail(message: &str) -> ! {

@@ -39,6 +39,20 @@ from antiskid_law import AntiSkidLaw  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 VALVE_FMU = os.environ.get("BPSV_FMU", os.path.join(ROOT, "target", "fmu", "BrakePressureServoValve.fmu"))
+# The compiled brake and wheel (brake/, `cargo xtask fmu`), in place of Wheel.fmu with brake="fmu"
+BRAKE_FMU = os.environ.get("MAIN_GEAR_BRAKE_FMU", os.path.join(ROOT, "target", "fmu", "MainGearBrake.fmu"))
+
+# Wheel.py's parameter names -> MainGearBrake.fmu's (coupling = rig): the one place they are
+# mapped. The inputs p_brake, y_piston, v_piston and every output have the same names in both.
+WHEEL_TO_BRAKE = {
+    "A_piston": "pistons.A", "clearance": "pistons.clearance", "F_return0": "pistons.F_return0",
+    "k_return": "pistons.k_return", "k_stack": "stack.k", "d_stack": "stack.d", "n_faces": "stack.n_faces",
+    "mu_brake": "stack.mu", "r_mean": "stack.r_mean", "J": "wheel.J", "R": "wheel.R", "omega_eps": "wheel.omega_eps",
+    "v_min": "tyre.v_min", "m": "aircraft.m", "g": "aircraft.g", "rho": "aircraft.rho", "CdA": "aircraft.CdA",
+    "v0": "aircraft.v0", "surface": "runway",
+}
+# Wheel.py's RK4 substep: the compiled FMU's integrator controls its own error
+WHEEL_NUMERICS = ("h_max",)
 
 
 def build_wheel(out_dir: str) -> str:
@@ -131,6 +145,23 @@ class Slave:
         shutil.rmtree(self.unzipped, ignore_errors=True)
 
 
+class CompiledWheel(Slave):
+    """MainGearBrake.fmu in rig coupling behind Wheel.fmu's names (WHEEL_TO_BRAKE), with
+    Wheel.py's parameter values: the start values of the model description of `wheel_fmu`,
+    one piston (the valve's)."""
+
+    def __init__(self, path: str, wheel_fmu: str, name: str, log: list[str] | None = None) -> None:
+        super().__init__(path, name, log)
+        wheel_start = {v.name: v.start for v in read_model_description(wheel_fmu).modelVariables}
+        for wheel_name, name_here in WHEEL_TO_BRAKE.items():
+            self.ref[wheel_name], self.type[wheel_name] = self.ref[name_here], self.type[name_here]
+        self.start = {**self.start, **wheel_start}
+        self.set_values({"coupling": 1, "pistons.n": 1, **{w: float(wheel_start[w]) for w in WHEEL_TO_BRAKE}})
+
+    def set_values(self, values: dict[str, float]) -> None:
+        super().set_values({n: v for n, v in values.items() if n not in WHEEL_NUMERICS})
+
+
 def initialise_valve(valve_fmu: Slave, wheel: Slave, valve: int, p_supply: float | None,
                      parameters: dict[str, float] | None) -> None:
     """The valve into its initial state: no internal load spring (the wheel's springs and
@@ -162,7 +193,7 @@ def run(h: float = 1e-3, t_end: float = 5.0, v0: float = 70.0, surface: int = 1,
         valve_parameters: dict[str, float] | None = None, wheel_parameters: dict[str, float] | None = None,
         antiskid_gains: dict[str, float] | None = None, v_stop: float = 0.0, timing: dict[str, float] | None = None,
         log: list[str] | None = None, load: str = "rig", brake_fmu: str | None = None,
-        brake_parameters: dict[str, float] | None = None) -> dict[str, np.ndarray]:
+        brake_parameters: dict[str, float] | None = None, brake: str = "python") -> dict[str, np.ndarray]:
     """Run the rollout; returns a dict of arrays (time, the wheel's and valve's outputs,
     the current). fixed_current replaces pilot and anti-skid by a constant current;
     p_supply None keeps the valve's start supply. valve_parameters and wheel_parameters set
@@ -172,9 +203,12 @@ def run(h: float = 1e-3, t_end: float = 5.0, v0: float = 70.0, surface: int = 1,
     collects the FMUs' log messages. load "rig" is the valve's own actuator with the wheel's
     stack force as F_load; "port" couples the valve's brake port to the aircraft brake FMU
     (brake_fmu, built if None; brake_parameters by name) driving a transport wheel
-    (cosim/brake_port.py)."""
+    (cosim/brake_port.py). brake "python" is the wheel of Wheel.fmu, "fmu" (rig only) the
+    compiled MainGearBrake.fmu (BRAKE_FMU) on Wheel.py's parameters (CompiledWheel)."""
     if load not in ("rig", "port"):
         raise ValueError(f"load = {load!r}: \"rig\" or \"port\"")
+    if brake not in ("python", "fmu") or (brake == "fmu" and load != "rig"):
+        raise ValueError(f"brake = {brake!r}: \"python\", or \"fmu\" with load = \"rig\"")
     build_dir = None
     if wheel_fmu is None:
         build_dir = tempfile.mkdtemp()
@@ -190,7 +224,7 @@ def run(h: float = 1e-3, t_end: float = 5.0, v0: float = 70.0, surface: int = 1,
             if build_dir:
                 shutil.rmtree(build_dir, ignore_errors=True)
     valve_slave = Slave(valve_fmu or VALVE_FMU, "valve", log)
-    wheel = Slave(wheel_fmu, "wheel", log)
+    wheel = Slave(wheel_fmu, "wheel", log) if brake == "python" else CompiledWheel(BRAKE_FMU, wheel_fmu, "wheel", log)
     try:
         initialise_valve(valve_slave, wheel, valve, p_supply, valve_parameters)
         initialise_wheel(wheel, v0, surface, wheel_parameters)

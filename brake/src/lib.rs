@@ -7,7 +7,10 @@
 //! compiled brake and wheel".
 //!
 //! - [`model`]: the brake, one component per module, `impl Model for Brake`;
-//! - [`interface`]: the tables generated from `modelDescription/MainGearBrake.xml`.
+//! - [`interface`]: the tables generated from `modelDescription/MainGearBrake.xml`;
+//! - [`fmu`]: what the core's generic FMI 2.0 and 3.0 layers need to know of the brake, and
+//!   the shared library's symbols (co-simulation and Model Exchange).
 
+pub mod fmu;
 pub mod interface;
 pub mod model;

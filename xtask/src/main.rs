@@ -44,6 +44,8 @@ use bench::bench;
 
 const PACKAGE: &str = "brake-pressure-servo-valve";
 const MODEL_IDENTIFIER: &str = "BrakePressureServoValve";
+/// Every FMU of the workspace: (package, model identifier), the valve first.
+const FMUS: &[(&str, &str)] = &[(PACKAGE, MODEL_IDENTIFIER), ("main-gear-brake", "MainGearBrake")];
 /// Packages excluded from `cargo xtask test` (benchmarks are run on their own).
 const EXCLUDED_FROM_TESTS: &[&str] = &["bpsv-bench"];
 /// PyPI packages of the test environment (fmpy pinned: the tests rely on its behaviour).
@@ -263,8 +265,14 @@ fn build_fmu() -> Result<PathBuf> {
     build_fmu_with(&env)
 }
 
+/// Builds every FMU of the workspace ([`FMUS`]) into `target/fmu/`; returns the valve's.
 fn build_fmu_with(env: &[(String, String)]) -> Result<PathBuf> {
-    build_fmu_to(env, fmu_path())
+    let dir = fmu_path().parent().ok_or("no FMU directory")?.to_path_buf();
+    for &(package, identifier) in &FMUS[1..] {
+        let fmu = build_fmu_to(env, package, identifier, dir.join(format!("{identifier}.fmu")))?;
+        eprintln!("{}", fmu.display());
+    }
+    build_fmu_to(env, PACKAGE, MODEL_IDENTIFIER, fmu_path())
 }
 
 /// The FMU with the prototype as its default valve (`BPSV_VALVE=prototype`, build.rs), in
@@ -276,13 +284,14 @@ fn build_prototype_fmu(env: &[(String, String)]) -> Result<PathBuf> {
     env.push(("BPSV_VALVE".into(), "prototype".into()));
     env.push(("CARGO_TARGET_DIR".into(), repo().join("target").join("prototype").display().to_string()));
     let fmu = fmu_path().parent().ok_or("no FMU directory")?.join("prototype").join(format!("{MODEL_IDENTIFIER}.fmu"));
-    build_fmu_to(&env, fmu)
+    build_fmu_to(&env, PACKAGE, MODEL_IDENTIFIER, fmu)
 }
 
-/// Builds the release library with `env` and packages it as `fmu`.
-fn build_fmu_to(env: &[(String, String)], fmu: PathBuf) -> Result<PathBuf> {
+/// Builds the release library of `package` with `env` and packages it as `fmu`, the FMU of
+/// the model `identifier`.
+fn build_fmu_to(env: &[(String, String)], package: &str, identifier: &str, fmu: PathBuf) -> Result<PathBuf> {
     let mut child = cargo(env)
-        .args(["build", "--release", "--lib", "-p", PACKAGE, "--message-format=json-render-diagnostics"])
+        .args(["build", "--release", "--lib", "-p", package, "--message-format=json-render-diagnostics"])
         .stdout(Stdio::piped())
         .spawn()
         .map_err(|e| format!("cannot run cargo: {e}"))?;
@@ -294,7 +303,7 @@ fn build_fmu_to(env: &[(String, String)], fmu: PathBuf) -> Result<PathBuf> {
         let ours = msg
             .get("package_id")
             .and_then(serde_json::Value::as_str)
-            .is_some_and(|id| id.contains(&format!("#{PACKAGE}@")) || id.starts_with(&format!("{PACKAGE} ")));
+            .is_some_and(|id| id.contains(&format!("#{package}@")) || id.starts_with(&format!("{package} ")));
         if !ours {
             continue;
         }
@@ -347,7 +356,7 @@ fn build_fmu_to(env: &[(String, String)], fmu: PathBuf) -> Result<PathBuf> {
         [(&fmu, "linux64", "modelDescription.xml"), (&fmi3, "x86_64-linux", "modelDescription3.xml")]
     {
         let mut entries = vec![
-            (format!("binaries/{platform}/{MODEL_IDENTIFIER}.so"), binary.clone(), 0o755),
+            (format!("binaries/{platform}/{identifier}.so"), binary.clone(), 0o755),
             ("documentation/index.html".to_string(), read("index.html")?, 0o644),
             ("modelDescription.xml".to_string(), read(description)?, 0o644),
         ];
