@@ -89,7 +89,6 @@ fn the_clearance_closes_in_the_time_of_the_quasi_static_hand_formula() {
     let stroke = zc * k.area * k.area / k.stiffness * (a / (a - k.stiffness * p.pistons.clearance)).ln();
     let hand = fill + stroke;
     // Measured: closed at 0.196 s (1 ms samples), hand formula 0.1945 s.
-    eprintln!("closed at {closed} s, hand formula {hand} s");
     assert!((closed / hand - 1.0).abs() < 0.02, "closed at {closed} s, hand formula {hand} s");
 }
 
@@ -118,8 +117,7 @@ fn kinetic_energy_lost_is_what_brake_tyre_and_drag_dissipate() {
         let (first, last) = (&out[0].1, &out.last().unwrap().1);
         let lost = first.E_kin - last.E_kin;
         let dissipated = last.E_brake + last.E_tyre + last.E_drag;
-        eprintln!("{coupling:?}: energy gap {:.2e} of the energy lost", (lost - dissipated) / lost);
-        // Measured 1.2e-7 (rig) and 2e-9 (port) of the energy lost at rtol 1e-6.
+        // Measured 1.2e-7 (rig) and 1.3e-8 (port) of the energy lost at rtol 1e-6.
         assert!((lost - dissipated).abs() < 1e-6 * lost, "{coupling:?}: lost {lost} J, dissipated {dissipated} J");
         assert!(last.v < 0.5 * first.v && last.v >= 0.0, "{coupling:?}: v = {}", last.v);
     }
