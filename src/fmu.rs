@@ -2,11 +2,11 @@
 //! tables `build.rs` generates from the model description ([`crate::interface`]), and the
 //! shared library's FMI 2.0 and FMI 3.0 symbols for co-simulation and Model Exchange.
 
-use crate::interface::{self, vr, Inputs, Outputs, Parameters, STATES};
+use crate::interface::{self, vr, Inputs, Outputs, STATES};
 use crate::model::Valve;
 use fmu_core::fmu::variable::{BaseType, VariableInfo};
+use fmu_core::fmu::Exported;
 use fmu_core::fmu::OdeFmu;
-use fmu_core::fmu::{Exported, ParameterTable};
 
 crate::export_fmi2!(OdeFmu<Valve>);
 crate::export_fmi3!(OdeFmu<Valve>);
@@ -40,26 +40,5 @@ impl Exported for Valve {
     }
     fn state_position(&self, k: usize) -> Option<usize> {
         STATES.get(k).and_then(|s| self.layout.index(s.group, s.element))
-    }
-}
-
-impl ParameterTable for Parameters {
-    fn real(&self, vr: u32) -> Option<f64> {
-        Parameters::real(self, vr)
-    }
-    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
-        Parameters::set_real(self, vr, value)
-    }
-    fn integer(&self, vr: u32) -> Option<i32> {
-        Parameters::integer(self, vr)
-    }
-    fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), String> {
-        Parameters::set_integer(self, vr, value)
-    }
-    fn boolean(&self, vr: u32) -> Option<bool> {
-        Parameters::boolean(self, vr)
-    }
-    fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), String> {
-        Parameters::set_boolean(self, vr, value)
     }
 }

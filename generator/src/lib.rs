@@ -317,3 +317,41 @@ struct Model {
 
 /// Unit name -> its dimensions and its display units (name -> factor, offset).
 type UnitTable = BTreeMap<String, (Dims, BTreeMap<String, (f64, f64)>)>;
+
+/// What a model crate's `build.rs` does: reads the source of `origin` (relative to the
+/// crate), generates everything into `OUT_DIR` (`variables.rs`, `modelDescription.xml`,
+/// `modelDescription3.xml`, `index.html`, `terminalsAndIcons.xml`, empty where the source
+/// declares no terminal) and tells Cargo when to run again. A malformed source fails the
+/// build with a message naming the line. `valve_default`: see [`generate_from`].
+pub fn build_script(origin: Origin<'_>, valve_default: Option<&str>) {
+    let source = origin.source;
+    println!("cargo:rerun-if-changed={source}");
+    println!("cargo:rerun-if-changed=build.rs");
+    let fail = |message: &str| -> ! {
+        // `cargo:warning` shows the message even when the build output is filtered.
+        for line in message.lines() {
+            println!("cargo:warning={source}: {line}");
+        }
+        eprintln!("error: {source}: {message}");
+        std::process::exit(1);
+    };
+    let manifest = std::path::PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("CARGO_MANIFEST_DIR"));
+    let out = std::path::PathBuf::from(std::env::var("OUT_DIR").expect("OUT_DIR"));
+    let text =
+        std::fs::read_to_string(manifest.join(source)).unwrap_or_else(|e| fail(&format!("cannot read {source}: {e}")));
+    let generated = generate_from(&text, origin, valve_default).unwrap_or_else(|e| fail(&e));
+    let files = [
+        ("modelDescription.xml", generated.model_description.as_str()),
+        ("modelDescription3.xml", &generated.model_description3),
+        ("index.html", &generated.documentation),
+        ("variables.rs", &generated.rust_code),
+        ("terminalsAndIcons.xml", generated.terminals_and_icons.as_deref().unwrap_or("")),
+    ];
+    for (name, contents) in files {
+        let path = out.join(name);
+        // Leave an unchanged file alone so that nothing downstream rebuilds for nothing.
+        if std::fs::read_to_string(&path).ok().as_deref() != Some(contents) {
+            std::fs::write(&path, contents).unwrap_or_else(|e| fail(&format!("cannot write {}: {e}", path.display())));
+        }
+    }
+}

@@ -137,11 +137,27 @@ pub(crate) fn rust_code(model: &Model, guid: &str) -> Result<String, String> {
     signal_structs(&mut r, model);
     parameter_structs(&mut r, model);
     parameter_accessors(&mut r, model);
+    parameter_table(&mut r);
     value_references(&mut r, model);
     variable_table(&mut r, model);
     state_code(&mut r, model)?;
     variable_lookup(&mut r, model);
     Ok(r)
+}
+
+/// The generated accessors as the core's `ParameterTable`, which `OdeFmu` reads and sets
+/// parameters through.
+fn parameter_table(r: &mut String) {
+    r.push_str(
+        "impl ::fmu_core::fmu::ParameterTable for Parameters {\n\
+         \x20   fn real(&self, vr: u32) -> Option<f64> {\n        Parameters::real(self, vr)\n    }\n\
+         \x20   fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {\n        Parameters::set_real(self, vr, value)\n    }\n\
+         \x20   fn integer(&self, vr: u32) -> Option<i32> {\n        Parameters::integer(self, vr)\n    }\n\
+         \x20   fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), String> {\n        Parameters::set_integer(self, vr, value)\n    }\n\
+         \x20   fn boolean(&self, vr: u32) -> Option<bool> {\n        Parameters::boolean(self, vr)\n    }\n\
+         \x20   fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), String> {\n        Parameters::set_boolean(self, vr, value)\n    }\n\
+         }\n\n",
+    );
 }
 
 /// The file's header: identifier, GUID, the model description and documentation, the
