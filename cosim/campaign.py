@@ -6,7 +6,10 @@ Results go to RESULTS.parquet as runs finish; a rerun runs only what is missing.
                              [--rerun-failed]
 
 (`cargo xtask campaign ...` builds the valve FMU first and runs this with the project's venv.)
-The code and the FMUs travel to the cluster with the campaign (cosim/campaign_cluster.py).
+The code and the FMUs travel to the cluster with the campaign (cosim/campaign_cluster.py),
+and with rollout = "compiled" (the default for the compiled brake in rig coupling) the
+compiled rollout, target/release/brake-rollout (`cargo xtask fmu` builds it; this command
+runs `cargo build --release -p brake-rollout` when it is missing; --rollout-bin for another).
 --rerun-failed runs again the runs RESULTS.parquet holds as failed, and only those.
 Writes beside RESULTS.parquet: RESULTS.summary.md (per valve and runway) and the plots
 RESULTS.stop_distance.png and RESULTS.efficiency.png. Exit code 2 for a bad spec, 3 for a
@@ -14,6 +17,7 @@ cluster that cannot run the campaign.
 """
 import argparse
 import os
+import subprocess
 import sys
 import time
 from collections.abc import Callable
@@ -32,6 +36,7 @@ sys.path.insert(0, HERE)
 import brake_port  # noqa: E402
 import campaign_cluster  # noqa: E402
 import campaign_report  # noqa: E402
+import compiled_rollout  # noqa: E402
 import master  # noqa: E402
 from campaign_cluster import ClusterError  # noqa: E402
 from campaign_spec import COMPILED_BRAKE_FMU, Spec, SpecError, load_spec  # noqa: E402
@@ -106,21 +111,23 @@ def _submit(client: "Client", spec: Spec, todo: list, out: str, fmus: dict[str, 
                   sample=r.sample, valve_parameters={k: _plain(v) for k, v in r.valve_parameters.items()},
                   antiskid_gains=dict(r.antiskid_gains), t_max=float(r.t_max)) for r in todo]
     return client.map(worker.run_task, plain, fmus=shas, valve_items=spec.valve_items, h=spec.h,
-                      v_stop=spec.v_stop, coupling=spec.coupling, brake=spec.brake,
+                      v_stop=spec.v_stop, coupling=spec.coupling, brake=spec.brake, rollout=spec.rollout,
                       key=[f"rollout-{spec.fingerprint()}-{r.key}" for r in todo], pure=False)
 
 
 def run_campaign(
     spec: Spec, out: str, client: "Client", valve_fmu: str, wheel_fmu: str,
     on_row: Callable[[dict, "Client"], None] | None = None, brake_fmu: str | None = None,
-    rerun_failed: bool = False,
+    rerun_failed: bool = False, rollout_bin: str | None = None,
 ) -> dict:
     """Submit every run of `spec` that `out` lacks (rerun_failed: every run it holds as
     failed, whose rows the new ones replace), append each row as it arrives and rewrite
     `out`. on_row(row, client), if given, is called after each row is written (an exception
     from it stops the campaign, which a rerun resumes). brake_fmu is the brake FMU the spec
     needs: the aircraft brake of coupling = "port" with brake = "python", the compiled
-    MainGearBrake.fmu with brake = "fmu". The FMUs are read here and shipped as bytes.
+    MainGearBrake.fmu with brake = "fmu"; rollout_bin the compiled rollout of rollout =
+    "compiled" (compiled_rollout.BINARY if None). The FMUs and the binary are read here and
+    shipped as bytes.
     Returns counts; ClusterError if the cluster cannot run the campaign."""
     from dask.distributed import as_completed
 
@@ -129,6 +136,8 @@ def run_campaign(
     if not todo:
         return counts
     fmus = {"valve": valve_fmu, "wheel": wheel_fmu, **({"brake": brake_fmu} if brake_fmu else {})}
+    if spec.rollout == "compiled":
+        fmus["rollout"] = rollout_bin or compiled_rollout.BINARY
     futures = _submit(client, spec, todo, out, fmus)
     bar = tqdm(total=len(todo) if rerun_failed else counts["total"], initial=0 if rerun_failed else len(rows),
                unit="run", desc="rerun failed" if rerun_failed else "campaign", dynamic_ncols=True)
@@ -165,7 +174,27 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
                     help="run again the runs that RESULTS.parquet holds as failed, and only those")
     ap.add_argument("--fmu", default=master.VALVE_FMU, help="the valve FMU")
     ap.add_argument("--brake-fmu", default=COMPILED_BRAKE_FMU, help='the compiled brake FMU of brake = "fmu"')
+    ap.add_argument("--rollout-bin", default=compiled_rollout.BINARY,
+                    help='the compiled rollout of rollout = "compiled" (built if it is the default and missing)')
     return ap.parse_args(argv)
+
+
+def ensure_rollout(binary: str) -> str | None:
+    """None if the compiled rollout `binary` exists or, being the default, could be built
+    with `cargo build --release -p brake-rollout` now; else the one line that refuses."""
+    if os.path.isfile(binary):
+        return None
+    how = '`cargo xtask fmu` builds it, or give rollout = "python"'
+    if os.path.abspath(binary) != os.path.abspath(compiled_rollout.BINARY):
+        return f"the compiled rollout {binary} is missing: {how}"
+    print(f"campaign: building the compiled rollout {binary}", file=sys.stderr)
+    try:
+        built = subprocess.run(["cargo", "build", "--release", "-p", "brake-rollout"], cwd=os.path.dirname(HERE),
+                               capture_output=True, text=True).returncode == 0
+    except OSError:
+        built = False
+    return None if built and os.path.isfile(binary) else f"the compiled rollout {binary} is missing and " \
+        f"`cargo build --release -p brake-rollout` failed: {how}"
 
 
 def check(a: argparse.Namespace) -> tuple[Spec | None, str | None]:
@@ -181,6 +210,10 @@ def check(a: argparse.Namespace) -> tuple[Spec | None, str | None]:
         return None, "--workers must be at least 1"
     if a.rerun_failed and not os.path.exists(a.out):
         return None, f"--rerun-failed: {a.out} does not exist, there is nothing to rerun"
+    if spec.rollout == "compiled":
+        missing = ensure_rollout(a.rollout_bin)
+        if missing:
+            return None, missing
     return spec, None
 
 
@@ -203,7 +236,7 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     try:
         counts = run_campaign(spec, a.out, client, os.path.abspath(a.fmu), wheel_fmu, brake_fmu=brake_fmu,
-                              rerun_failed=a.rerun_failed)
+                              rerun_failed=a.rerun_failed, rollout_bin=os.path.abspath(a.rollout_bin))
     except ClusterError as e:
         print(f"campaign: {e}", file=sys.stderr)
         return 3

@@ -46,15 +46,16 @@ def _entry(name: str, data: bytes) -> tuple[zipfile.ZipInfo, bytes]:
 
 
 def write_bundle(fmus: dict[str, str], out_dir: str) -> tuple[str, str, dict[str, str]]:
-    """The bundle of the shipped cosim modules and the FMUs `fmus` (role -> path of the .fmu)
-    written into out_dir: returns its path, the name of its entry module and the SHA-256
-    of each role's FMU."""
+    """The bundle of the shipped cosim modules and the FMUs `fmus` (role -> path of the .fmu;
+    the role "rollout" the compiled rollout's binary) written into out_dir: returns its
+    path, the name of its entry module and the SHA-256 of each role's file."""
     shas, blobs = {}, {}
     for role, path in fmus.items():
         with open(path, "rb") as f:
             data = f.read()
         shas[role] = hashlib.sha256(data).hexdigest()
-        blobs[f"fmus/{shas[role]}"] = data
+        folder = "bin" if role in campaign_worker.BINARIES else "fmus"
+        blobs[f"{folder}/{shas[role]}"] = data
     for module in campaign_worker.SHIPPED:
         with open(os.path.join(HERE, module + ".py"), "rb") as f:
             blobs[f"cosim/{module}.py"] = f.read()

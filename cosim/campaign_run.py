@@ -1,7 +1,8 @@
 """One run of a campaign, as a Dask task: the closed-loop rollout of cosim/master.py with the
 run's valve, runway, speed, mass, anti-skid gains and drawn valve parameters, reduced to
-one row of results. A run that fails (an FMU error or Discard, a wheel model error, no stop
-within t_max) gives a row with status "failed: ..." instead of raising.
+one row of results; or (rollout = "compiled") the same rollout and row from the compiled
+rollout (cosim/compiled_rollout.py, the same numbers). A run that fails (an FMU error or
+Discard, a wheel model error, no stop within t_max) gives a row with status "failed: ..." instead of raising.
 """
 import os
 import sys
@@ -10,6 +11,7 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import compiled_rollout  # noqa: E402
 import master  # noqa: E402
 from antiskid_law import AntiSkidLaw  # noqa: E402
 from campaign_spec import SURFACES, G, Run, peak_friction  # noqa: E402
@@ -51,6 +53,34 @@ def metrics(r: dict, run: Run, v_stop: float) -> dict:
                 antiskid_efficiency=antiskid_efficiency(r, j, run.runway, run.mass, run.antiskid_gains),
                 p_brake_max=float(r["p_brake"][: j + 1].max()),
                 locked_fraction=float(np.mean(r["slip"][: j + 1] > LOCKED_SLIP)))
+
+
+def compiled_input(run: Run, valve_items: dict, h: float, v_stop: float) -> dict:
+    """The compiled rollout's input for `run`: master.run's arguments as run_one gives them,
+    and what the metrics need (the mass, the wheel model's g, the runway's peak friction)."""
+    return dict(compiled_rollout.run_input(
+        h=h, t_end=run.t_max, v0=run.speed, surface=SURFACES[run.runway], valve=valve_items[run.valve],
+        valve_parameters=run.valve_parameters, wheel_parameters={"m": run.mass}, antiskid_gains=run.antiskid_gains,
+        v_stop=v_stop), key=run.key, metrics=dict(mass=run.mass, g=G, mu_peak=peak_friction(run.runway)))
+
+
+def run_compiled(run: Run, valve_fmu: str, brake_fmu: str, valve_items: dict, h: float, v_stop: float,
+                 binary: str) -> dict:
+    """The row of run_one from the compiled rollout `binary` (this process's, started on
+    first use) on the .fmu files valve_fmu and brake_fmu (MainGearBrake.fmu)."""
+    row = dict(key=run.key, valve=run.valve, runway=run.runway, speed=run.speed, mass=run.mass,
+               gains=run.gains, sample=run.sample, **run.valve_parameters)
+    t0 = time.perf_counter()
+    try:
+        out = compiled_rollout.rollouts(binary, valve_fmu, brake_fmu).run(compiled_input(run, valve_items, h, v_stop))
+        row.update({m: out.get(m, float("nan")) for m in METRICS}, status=out["status"])
+        valve_s, wheel_s = out["time_valve"], out["time_wheel"]
+    except Exception as e:  # the process could not start or died: the run's failure
+        row.update({m: float("nan") for m in METRICS}, status=f"failed: {type(e).__name__}: {e}")
+        valve_s = wheel_s = 0.0
+    wall = time.perf_counter() - t0
+    row.update(time_valve=valve_s, time_wheel=wheel_s, time_master=wall - valve_s - wheel_s)
+    return row
 
 
 def run_one(run: Run, valve_fmu: str, wheel_fmu: str, valve_items: dict, h: float, v_stop: float,

@@ -42,7 +42,7 @@ DEFAULT_TOLERANCES = (
 )
 DISTRIBUTIONS = ("normal", "uniform")
 KEYS = {"valves", "runways", "speeds", "samples", "seed", "masses", "antiskid", "tolerance", "parameters",
-        "h", "t_max", "v_stop", "coupling", "brake"}
+        "h", "t_max", "v_stop", "coupling", "brake", "rollout"}
 # rig: the valve's own actuator with the light wheel (cosim/master.py); port: the valve's
 # hydraulic brake port, the aircraft brake FMU and the transport wheel (cosim/brake_port.py)
 COUPLINGS = ("rig", "port")
@@ -53,6 +53,11 @@ BRAKES = ("fmu", "python")
 DEFAULT_BRAKE = "fmu"
 COMPILED_BRAKE_FMU = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "target", "fmu",
                                   "MainGearBrake.fmu")
+# compiled: the closed loop of master.py compiled (rollout/, brake-rollout), rig coupling with
+# the compiled brake only; python: master.py's loop. The default is compiled where it can run.
+# Both give the same numbers bit for bit (tests/python/test_rollout.py), so the fingerprint
+# leaves the key out: a campaign may be resumed with either.
+ROLLOUTS = ("compiled", "python")
 TRANSPORT_MASS = 16000.0  # kg, brake_port.TRANSPORT_WHEEL["m"], the default mass of a port campaign
 
 
@@ -115,6 +120,7 @@ class Spec:
     nominal: dict  # parameter name -> start value in the FMU's model description
     coupling: str = "rig"
     brake: str = "python"
+    rollout: str = "python"
 
     def fingerprint(self) -> str:
         """A hash of everything that decides a run's numbers besides its key: results written
@@ -200,6 +206,7 @@ def load_spec(path: str, valve_fmu: str, brake_fmu: str = COMPILED_BRAKE_FMU) ->
     if coupling not in COUPLINGS:
         raise SpecError(f"unknown coupling {coupling!r}; known: {list(COUPLINGS)}")
     brake = _brake(raw, brake_fmu)
+    rollout = _rollout(raw, brake, coupling)
     default_mass = TRANSPORT_MASS if coupling == "port" else wheel_default("m")
     masses = _positive_list(raw, "masses", "kg") if "masses" in raw else [default_mass]
     samples, seed = _integer(raw, "samples", 1), _integer(raw, "seed", 0)
@@ -212,7 +219,7 @@ def load_spec(path: str, valve_fmu: str, brake_fmu: str = COMPILED_BRAKE_FMU) ->
     nominal = {t.parameter: float(variables[t.parameter].start) for t in tolerances}
     nominal.update({n: v for n, v in parameters.items() if n in nominal})
     return Spec(valves, runways, speeds, samples, seed, masses, antiskid, tolerances, parameters, h, t_max,
-                v_stop, items, nominal, coupling, brake)
+                v_stop, items, nominal, coupling, brake, rollout)
 
 
 def _brake(raw: dict[str, Any], brake_fmu: str) -> str:
@@ -224,6 +231,23 @@ def _brake(raw: dict[str, Any], brake_fmu: str) -> str:
         raise SpecError(f"brake = \"fmu\" needs the compiled brake {brake_fmu}{how}: build it with "
                         f"`cargo xtask fmu`, or give brake = \"python\"")
     return brake
+
+
+def default_rollout(brake: str, coupling: str) -> str:
+    """compiled for the compiled brake in rig coupling, else python."""
+    return "compiled" if brake == "fmu" and coupling == "rig" else "python"
+
+
+def _rollout(raw: dict[str, Any], brake: str, coupling: str) -> str:
+    rollout = raw.get("rollout", default_rollout(brake, coupling))
+    if rollout not in ROLLOUTS:
+        raise SpecError(f"unknown rollout {rollout!r}; known: {list(ROLLOUTS)}")
+    if rollout == "compiled" and brake != "fmu":
+        raise SpecError('rollout = "compiled" runs the compiled brake only: give brake = "fmu", or rollout = "python"')
+    if rollout == "compiled" and coupling != "rig":
+        raise SpecError('rollout = "compiled" runs the rig coupling only (the port is not compiled yet): '
+                        'give rollout = "python"')
+    return rollout
 
 
 def _names(raw: dict[str, Any], key: str, known: Collection[str]) -> list[str]:

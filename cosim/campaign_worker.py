@@ -8,9 +8,14 @@ It imports only the standard library at the top: the scheduler unpickles the tas
 which names this module's run_task, and needs nothing else of the project. The rollout's
 modules (campaign_run and what it imports) are imported from the bundle on first use in
 each worker process; an FMU is extracted from the bundle once per worker process, into a
-directory named by its SHA-256, and reused by every later task.
+directory named by its SHA-256, and reused by every later task. A campaign on the compiled
+rollout (rollout = "compiled") ships its binary as well: it, the valve FMU and the compiled
+brake FMU are written as files named by their SHA-256 once per worker process, and one
+brake-rollout process per worker process runs every task's rollout (cosim/compiled_rollout.py).
 
-Bundle layout: campaign_worker_<hash>.py, cosim/<module>.py, fmus/<sha256> (the FMU files).
+Bundle layout: campaign_worker_<hash>.py, cosim/<module>.py, fmus/<sha256> (the FMU files),
+bin/<sha256> (the compiled rollout, brake-rollout, for the Linux x86-64 workers it was built
+for).
 """
 import hashlib
 import importlib
@@ -26,10 +31,12 @@ import zipfile
 BUNDLE = os.path.dirname(os.path.abspath(__file__))  # the zip this module was imported from
 CODE = os.path.join(BUNDLE, "cosim")  # zipimport takes a directory inside the zip as a path entry
 # the modules of cosim/ a rollout imports (campaign_run and its imports, transitively)
-SHIPPED = ("campaign_run", "campaign_spec", "master", "brake_port", "antiskid_law", "Wheel")
+SHIPPED = ("campaign_run", "campaign_spec", "master", "brake_port", "antiskid_law", "Wheel", "compiled_rollout")
+BINARIES = ("rollout",)  # the roles shipped under bin/, executables
 
 _lock = threading.Lock()
 _extracted: dict[str, str] = {}  # sha256 of an FMU -> the directory it is extracted to
+_written: dict[str, str] = {}  # sha256 of a shipped file -> where it is written
 
 
 def _code() -> types.ModuleType:
@@ -82,14 +89,43 @@ def fmu_dir(sha: str) -> str:
         return target
 
 
+def shipped_file(sha: str, folder: str) -> str:
+    """The bundle's `folder`/<sha> (an FMU of fmus/, an executable of bin/) written as a file
+    named by its SHA-256 beside the bundle, once per process."""
+    with _lock:
+        if sha in _written:
+            return _written[sha]
+        with zipfile.ZipFile(BUNDLE) as bundle:
+            data = bundle.read(f"{folder}/{sha}")
+        if hashlib.sha256(data).hexdigest() != sha:
+            raise RuntimeError(f"the bundle's {folder}/{sha} does not have its hash")
+        root = os.path.join(os.path.dirname(BUNDLE), "campaign-files")
+        os.makedirs(root, exist_ok=True)
+        target = os.path.join(root, sha)
+        if not os.path.isfile(target):  # another worker process on the same directory may have it
+            fd, tmp = tempfile.mkstemp(dir=root)
+            with os.fdopen(fd, "wb") as f:
+                f.write(data)
+            os.chmod(tmp, 0o755 if folder == "bin" else 0o644)
+            os.replace(tmp, target)
+        _written[sha] = target
+        return target
+
+
 def run_task(run: dict, fmus: dict[str, str], valve_items: dict, h: float, v_stop: float, coupling: str,
-             brake: str) -> dict:
+             brake: str, rollout: str = "python") -> dict:
     """One run's results row (campaign_run.run_one): `run` the fields of campaign_spec.Run,
     `fmus` the SHA-256 of the valve FMU ("valve"), the wheel FMU ("wheel") and, when the
     spec needs one, the brake FMU ("brake": AircraftBrake.fmu of a port campaign with the
-    pythonfmu models, MainGearBrake.fmu of brake = "fmu")."""
+    pythonfmu models, MainGearBrake.fmu of brake = "fmu") and the compiled rollout
+    ("rollout", for rollout = "compiled": campaign_run.run_compiled)."""
     code = _code()
     spec = sys.modules["campaign_spec"]
-    paths = {role: fmu_dir(sha) for role, sha in fmus.items()}
+    if rollout == "compiled":
+        files = {role: shipped_file(fmus[role], "bin" if role in BINARIES else "fmus")
+                 for role in ("valve", "brake", "rollout")}
+        return code.run_compiled(spec.Run(**run), files["valve"], files["brake"], valve_items, h, v_stop,
+                                 files["rollout"])
+    paths = {role: fmu_dir(sha) for role, sha in fmus.items() if role not in BINARIES}
     return code.run_one(spec.Run(**run), paths["valve"], paths["wheel"], valve_items, h, v_stop, coupling=coupling,
                         brake_fmu=paths.get("brake"), brake=brake)

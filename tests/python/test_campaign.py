@@ -23,6 +23,7 @@ import campaign_report  # noqa: E402
 import master  # noqa: E402
 from campaign_run import METRICS, antiskid_efficiency, run_one  # noqa: E402
 from campaign_spec import COMPILED_BRAKE_FMU, DEFAULT_BRAKE, G, SpecError, load_spec, peak_friction  # noqa: E402
+from compiled_rollout import BINARY  # noqa: E402
 
 SMALL = """
 brake = "python"
@@ -252,6 +253,44 @@ def test_compiled_brake_campaign(tmp_path, client, wheel):
     assert counts["ok"] == 4, rows["fmu"]["status"].tolist()
     ratio = rows["fmu"]["stop_distance"] / rows["python"]["stop_distance"]
     assert (abs(ratio - 1.0) < 5e-3).all(), ratio
+
+
+def test_rollout_key(tmp_path):
+    """rollout: compiled by default for the compiled brake in rig coupling, python otherwise;
+    compiled refused in one line with the pythonfmu wheel or through the port; the key leaves
+    the fingerprint alone (both rollouts give the same numbers)."""
+    fmu = SMALL.replace('"python"', '"fmu"')
+    spec = {name: load_spec(write_spec(tmp_path, text), master.VALVE_FMU, master.VALVE_FMU) for name, text in (
+        ("default", fmu), ("python", fmu + 'rollout = "python"\n'), ("wheel", SMALL),
+        ("port", fmu + 'coupling = "port"\n'))}
+    assert [spec[n].rollout for n in spec] == ["compiled", "python", "python", "python"]
+    assert spec["default"].fingerprint() == spec["python"].fingerprint()
+    for text, message in ((SMALL + 'rollout = "compiled"\n', 'runs the compiled brake only: give brake = "fmu"'),
+                          (fmu + 'coupling = "port"\nrollout = "compiled"\n', "runs the rig coupling only"),
+                          (fmu + 'rollout = "rust"\n', r"unknown rollout 'rust'; known: \['compiled', 'python'\]")):
+        with pytest.raises(SpecError, match=message) as e:
+            load_spec(write_spec(tmp_path, text), master.VALVE_FMU, master.VALVE_FMU)
+        assert len(str(e.value).splitlines()) == 1
+
+
+def test_compiled_rollout_campaign_equals_the_python_rollout(tmp_path, client, wheel):
+    """rollout = "compiled" on the 2-worker cluster (the binary shipped with the tasks, one
+    process per worker) against master.run(brake="fmu") one after another: every metric bit
+    for bit (measured: equal), the time split in the rows."""
+    for path in (BINARY, COMPILED_BRAKE_FMU):
+        if not os.path.isfile(path):
+            (pytest.fail if os.environ.get("CI") == "true" else pytest.skip)(f"{path} is missing: `cargo xtask fmu`")
+    spec = load_spec(write_spec(tmp_path, SMALL.replace('"python"', '"fmu"')), master.VALVE_FMU)
+    assert spec.rollout == "compiled"
+    out = str(tmp_path / "r.parquet")
+    counts = campaign.run_campaign(spec, out, client, master.VALVE_FMU, wheel, brake_fmu=COMPILED_BRAKE_FMU)
+    rows = by_key(pd.read_parquet(out))
+    assert counts["ok"] == 4, rows["status"].tolist()
+    python = by_key(pd.DataFrame([run_one(r, master.VALVE_FMU, wheel, spec.valve_items, spec.h, spec.v_stop,
+                                          brake="fmu", brake_fmu=COMPILED_BRAKE_FMU) for r in spec.runs()]))
+    assert (python["status"] == "ok").all()
+    assert np.array_equal(rows[list(METRICS)].to_numpy(), python[list(METRICS)].to_numpy(), equal_nan=True)
+    assert (rows["time_valve"] > 0).all() and (rows["time_wheel"] > 0).all() and (rows["time_master"] > 0).all()
 
 
 def test_fmu_discard_is_recorded(tmp_path, wheel):

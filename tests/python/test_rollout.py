@@ -50,8 +50,9 @@ def test_law_gives_the_python_currents():
     for gains in ({}, {"k_i": 1.3, "k_p": 0.05, "t_hold": 0.05, "s_target": 0.1, "v_off": 5.0}):
         law = AntiSkidLaw(**gains)
         python = [law(*row) for row in inputs.tolist()]
-        p = subprocess.run([compiled_rollout.BINARY, "law"], input=json.dumps({"gains": gains, "inputs": inputs.tolist()}),
-                           capture_output=True, text=True, check=True)
+        law_input = json.dumps({"gains": gains, "inputs": inputs.tolist()})
+        p = subprocess.run([compiled_rollout.BINARY, "law"], input=law_input, capture_output=True, text=True,
+                           check=True)
         compiled = json.loads(p.stdout)["current"]
         assert compiled == python
         # releases, and the bias at work between them (measured: 2000-11000 zeros, thousands of levels)
