@@ -98,9 +98,12 @@ _lock = threading.Lock()
 
 
 def rollouts(binary: str, valve_fmu: str, brake_fmu: str) -> Rollouts:
-    """The process's brake-rollout on these files, started on first use (again if it died)."""
+    """The process's brake-rollout on these files, started on first use (again if it died);
+    one on other files (an earlier campaign's) is ended."""
     key = (binary, valve_fmu, brake_fmu)
     with _lock:
+        for other in [k for k in _running if k != key]:
+            _running.pop(other).close()
         r = _running.get(key)
         if r is None or not r.alive():
             r = _running[key] = Rollouts(binary, valve_fmu, brake_fmu)

@@ -73,9 +73,69 @@ pub(crate) fn bench() -> Result<()> {
         if quick { " --quick" } else { "" }
     );
     let path = repo().join("validation").join("BENCHMARKS.md");
+    // The campaign section is `cargo xtask bench-campaign`'s: kept as it was.
+    let old = std::fs::read_to_string(&path).unwrap_or_default();
+    let text = match sections(&old).into_iter().find(|s| section_title(s).starts_with(CAMPAIGN_TITLE)) {
+        Some(campaign) => with_campaign_section(&text, &campaign),
+        None => text,
+    };
     std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
     println!("{}", path.display());
     Ok(())
+}
+
+/// The title of the campaign benchmark's section (`cosim/campaign_bench.py`).
+const CAMPAIGN_TITLE: &str = "Landing campaigns";
+
+/// `cargo xtask bench-campaign [--quick]`: the FMUs and the compiled rollout, then
+/// `cosim/campaign_bench.py` (the same campaign with the pythonfmu wheel, the compiled brake
+/// in master.py's loop and the compiled brake in the compiled rollout, on 1 and 2 local
+/// workers), its section written into `validation/BENCHMARKS.md` in place of the last one,
+/// the rest of the file as it was. Takes a few minutes (`--quick`: one repetition of 8 runs);
+/// not part of `cargo xtask test`.
+pub(crate) fn bench_campaign() -> Result<()> {
+    let quick = std::env::args().any(|a| a == "--quick");
+    let venv = venv()?;
+    let fmu = build_fmu_with(&venv.bindgen_env()?)?;
+    let mut script = Command::new(&venv.python);
+    script.arg(repo().join("cosim").join("campaign_bench.py")).arg("--fmu").arg(&fmu).current_dir(repo());
+    script.stderr(Stdio::inherit());
+    if quick {
+        script.arg("--quick");
+    }
+    let section = output(&mut script)?;
+    let path = repo().join("validation").join("BENCHMARKS.md");
+    let old = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    std::fs::write(&path, with_campaign_section(&old, &section)).map_err(|e| format!("{}: {e}", path.display()))?;
+    println!("{}", path.display());
+    Ok(())
+}
+
+/// `text` (a BENCHMARKS.md) with its campaign section, if any, replaced by `section`, numbered
+/// after the others, at the end.
+fn with_campaign_section(text: &str, section: &str) -> String {
+    let (head, body) = match text.find("\n## ") {
+        Some(k) => text.split_at(k + 1),
+        None => (text, ""),
+    };
+    let mut kept: Vec<String> =
+        sections(body).into_iter().filter(|s| !section_title(s).starts_with(CAMPAIGN_TITLE)).collect();
+    kept.push(section.trim_start().to_string());
+    let numbered: String = kept.iter().enumerate().map(|(k, s)| number_section(s, k + 1)).collect();
+    format!("{head}{numbered}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_campaign_section_is_replaced_and_numbered_last() {
+        let text = "# Benchmarks\n\nintro\n\n## 1. A\n\na\n\n## 2. Landing campaigns: old\n\nold\n\n## 3. B\n\nb\n";
+        let new = with_campaign_section(text, "## Landing campaigns: new\n\nnew\n");
+        assert_eq!(new, "# Benchmarks\n\nintro\n\n## 1. A\n\na\n\n## 2. B\n\nb\n\n## 3. Landing campaigns: new\n\nnew\n\n");
+        assert_eq!(with_campaign_section(&new, "## Landing campaigns: new\n\nnew\n"), new);
+    }
 }
 
 /// A producer's output split into its `## ` sections (text before the first is dropped

@@ -5,6 +5,8 @@
 //!   (FMI 2.0) and `target/fmu/fmi3/BrakePressureServoValve.fmu` (FMI 3.0). FMUs written
 //!   after the library, the build script's files and this program are left as they are (every
 //!   task that needs the FMU calls this; packaging takes seconds, cargo's no-op build does not).
+//!   Also `target/fmu/MainGearBrake.fmu` (and `fmi3/`), the compiled brake, and
+//!   `target/release/brake-rollout`, the campaigns' compiled rollout (`rollout/`).
 //! - `cargo xtask test`: checks the formatting (`cargo fmt --check`), sets up the Python
 //!   environment if needed, lints the Python (`ruff check`, ruff.toml), runs clippy
 //!   (`--workspace --all-targets -- -D warnings`), builds the FMU (and the prototype-default FMU
@@ -23,6 +25,11 @@
 //!   [--workers N] [--rerun-failed]`: builds the FMU and runs the landing campaign of the spec
 //!   on Dask, the code and FMUs shipped to the workers (`cosim/campaign.py`, arguments passed
 //!   through; exits with its exit code, 2 for a bad spec, 3 for a cluster that cannot run it).
+//! - `cargo xtask bench-campaign [--quick]`: builds the FMUs and the compiled rollout and runs
+//!   the campaign benchmark (`cosim/campaign_bench.py`: the same campaign with the pythonfmu
+//!   wheel, the compiled brake in master.py's loop and with the compiled rollout, on 1 and 2
+//!   local workers), written into `validation/BENCHMARKS.md` as its last section (`cargo
+//!   xtask bench` keeps that section as it is).
 //! - `cargo xtask compat`: builds the FMU and the same source with the prototype as its
 //!   default valve (`BPSV_VALVE=prototype`, `target/fmu/prototype/`), writes the
 //!   compatibility folder in the FMI Cross-Check layout,
@@ -41,7 +48,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode, Stdio};
 
 mod bench;
-use bench::bench;
+use bench::{bench, bench_campaign};
 
 const PACKAGE: &str = "brake-pressure-servo-valve";
 const MODEL_IDENTIFIER: &str = "BrakePressureServoValve";
@@ -77,11 +84,12 @@ fn main() -> ExitCode {
         Some("test") => test(),
         Some("demo") | Some("validate") => validate(),
         Some("bench") => bench(),
+        Some("bench-campaign") => bench_campaign(),
         Some("venv") => venv().map(|v| println!("{}", v.root.display())),
         Some("calibrate") => return python_driver(&["validation", "calibrate.py"], &args[1..]),
         Some("campaign") => return python_driver(&["cosim", "campaign.py"], &args[1..]),
         Some("compat") => compat(),
-        _ => Err("usage: cargo xtask <fmu|demo|validate|bench|test|venv|calibrate|campaign|compat>".into()),
+        _ => Err("usage: cargo xtask <fmu|demo|validate|bench|bench-campaign|test|venv|calibrate|campaign|compat>".into()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -266,13 +274,15 @@ fn build_fmu() -> Result<PathBuf> {
     build_fmu_with(&env)
 }
 
-/// Builds every FMU of the workspace ([`FMUS`]) into `target/fmu/`; returns the valve's.
+/// Builds every FMU of the workspace ([`FMUS`]) into `target/fmu/`, and the compiled rollout
+/// of the campaigns (`target/release/brake-rollout`); returns the valve's FMU.
 fn build_fmu_with(env: &[(String, String)]) -> Result<PathBuf> {
     let dir = fmu_path().parent().ok_or("no FMU directory")?.to_path_buf();
     for &(package, identifier) in &FMUS[1..] {
         let fmu = build_fmu_to(env, package, identifier, dir.join(format!("{identifier}.fmu")))?;
         eprintln!("{}", fmu.display());
     }
+    run(cargo(env).args(["build", "--release", "-p", "brake-rollout", "--bin", "brake-rollout"]))?;
     build_fmu_to(env, PACKAGE, MODEL_IDENTIFIER, fmu_path())
 }
 
