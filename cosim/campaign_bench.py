@@ -82,8 +82,10 @@ def measure(spec_text: str, workers: int, valve_fmu: str, wheel: str, tmp: str, 
     return dict(rate=len(rows) / wall, cpu=cpu / len(rows), rows=rows, wall=wall)
 
 
-def section(results: dict, runs: int, repeats: int) -> str:
-    best = {k: max(r, key=lambda m: m["rate"]) for k, r in results.items()}
+def section(results: dict, runs: int, repeats: int, load: list[str]) -> str:
+    """The Markdown section: per configuration and number of workers the best of the
+    repetitions (the highest rate, the least CPU per run, the rows of that one)."""
+    best = {k: {**min(r, key=lambda m: m["cpu"]), "rate": max(m["rate"] for m in r)} for k, r in results.items()}
     base = CONFIGURATIONS[0][0]
     lines = [
         "## Landing campaigns: the pythonfmu wheel against the compiled brake and rollout",
@@ -116,7 +118,7 @@ def section(results: dict, runs: int, repeats: int) -> str:
         lines.append(f"| {name} | {mean['valve'] * 1e3:.0f} ms | {mean['wheel'] * 1e3:.0f} ms "
                      f"| {mean['master'] * 1e3:.0f} ms | {100 * split['valve']:.0f} % | {100 * split['wheel']:.0f} % "
                      f"| {100 * split['master']:.0f} % |")
-    lines += ["", f"Load average before and after: {results['load'][0]} and {results['load'][1]} "
+    lines += ["", f"Load average before and after: {load[0]} and {load[1]} "
               f"({os.cpu_count()} logical cores, {platform.processor() or platform.machine()})."]
     if os.path.isfile(COMPILED_SUMMARY):
         with open(COMPILED_SUMMARY) as f:
@@ -135,7 +137,8 @@ def main() -> None:
     samples, repeats = (8, 1) if a.quick else (24, 2)
     tmp = tempfile.mkdtemp()
     wheel = master.build_wheel(tmp)
-    results: dict = {"load": [" ".join(f"{x:.1f}" for x in os.getloadavg())]}
+    results: dict = {}
+    load = [" ".join(f"{x:.1f}" for x in os.getloadavg())]
     for k in range(repeats):
         for workers in (1, 2):
             for c, (name, keys) in enumerate(CONFIGURATIONS):
@@ -144,8 +147,8 @@ def main() -> None:
                 results.setdefault((name, workers), []).append(m)
                 print(f"{name}, {workers} workers: {m['rate']:.2f} runs/s, {m['cpu']:.3f} CPU s per run",
                       file=sys.stderr, flush=True)
-    results["load"].append(" ".join(f"{x:.1f}" for x in os.getloadavg()))
-    print(section(results, samples, repeats))
+    load.append(" ".join(f"{x:.1f}" for x in os.getloadavg()))
+    print(section(results, samples, repeats, load))
 
 
 if __name__ == "__main__":

@@ -33,6 +33,8 @@ speeds = [12.0]
 samples = 3
 seed = 5
 """
+# the compiled brake on the compiled rollout (the binary shipped with the tasks)
+COMPILED_SPEC = SPEC.replace('brake = "python"', 'brake = "fmu"').replace("samples = 3", "samples = 2")
 PORT_SPEC = SPEC.replace("samples = 3", "samples = 1").replace("[12.0]", "[15.0]") + 'coupling = "port"\n'
 # a worker's preload that makes fmpy unimportable, as on a machine without it
 HIDE_FMPY = """
@@ -118,11 +120,13 @@ def test_the_bare_environment_cannot_import_the_checkout(tmp_path):
 
 
 def test_campaign_on_a_cluster_that_shares_nothing(tmp_path):
-    """Rig and port campaigns against the bare cluster: the rows of the runs one after another
-    here, and on each worker one extracted directory per FMU, named by its SHA-256."""
-    specs = {name: tmp_path / f"{name}.toml" for name in ("rig", "port")}
+    """Rig, port and compiled-rollout campaigns against the bare cluster: the rows of the runs
+    one after another here, and on each worker one extracted directory per FMU, named by its
+    SHA-256 (the compiled rollout's files, binary and FMUs, in campaign-files/)."""
+    specs = {name: tmp_path / f"{name}.toml" for name in ("rig", "port", "compiled")}
     specs["rig"].write_text(SPEC)
     specs["port"].write_text(PORT_SPEC)
+    specs["compiled"].write_text(COMPILED_SPEC)
     space = tmp_path / "cluster"
     with cluster(str(space)) as address:
         done = {name: campaign(str(path), str(tmp_path / f"{name}.parquet"), address) for name, path in specs.items()}
@@ -140,6 +144,13 @@ def test_campaign_on_a_cluster_that_shares_nothing(tmp_path):
     columns = list(METRICS) + [t.parameter for t in spec.tolerances]
     assert (got["status"] == "ok").all() and len(got) == 3
     assert np.array_equal(got[columns].to_numpy(), want[columns].to_numpy())
+    compiled_spec = load_spec(str(specs["compiled"]), master.VALVE_FMU)
+    compiled = pd.read_parquet(tmp_path / "compiled.parquet").set_index("key").sort_index()
+    reference = pd.DataFrame([run_one(r, master.VALVE_FMU, os.path.join(fmus, "Wheel.fmu"), spec.valve_items, spec.h,
+                                      spec.v_stop, brake="fmu", brake_fmu=master.BRAKE_FMU)
+                              for r in compiled_spec.runs()]).set_index("key").sort_index()
+    assert compiled_spec.rollout == "compiled" and (compiled["status"] == "ok").all() and len(compiled) == 2
+    assert np.array_equal(compiled[list(METRICS)].to_numpy(), reference[list(METRICS)].to_numpy())
     port = pd.read_parquet(tmp_path / "port.parquet")
     assert (port["status"] == "ok").all() and port["time_brake"].iloc[0] > 0.0
     shipped = {sha(master.VALVE_FMU), sha(os.path.join(fmus, "Wheel.fmu"))} | {

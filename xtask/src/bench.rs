@@ -125,19 +125,6 @@ fn with_campaign_section(text: &str, section: &str) -> String {
     format!("{head}{numbered}")
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_campaign_section_is_replaced_and_numbered_last() {
-        let text = "# Benchmarks\n\nintro\n\n## 1. A\n\na\n\n## 2. Landing campaigns: old\n\nold\n\n## 3. B\n\nb\n";
-        let new = with_campaign_section(text, "## Landing campaigns: new\n\nnew\n");
-        assert_eq!(new, "# Benchmarks\n\nintro\n\n## 1. A\n\na\n\n## 2. B\n\nb\n\n## 3. Landing campaigns: new\n\nnew\n\n");
-        assert_eq!(with_campaign_section(&new, "## Landing campaigns: new\n\nnew\n"), new);
-    }
-}
-
 /// A producer's output split into its `## ` sections (text before the first is dropped
 /// if blank, else kept as a section of its own).
 fn sections(text: &str) -> Vec<String> {
@@ -262,4 +249,20 @@ fn bench_profile(fmu_bench: &Path, so: &Path, dir: &Path) -> String {
         share(solver),
         share(other)
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_campaign_section_is_replaced_and_numbered_last() {
+        let text = "# Benchmarks\n\nintro\n\n## 1. A\n\na\n\n## 2. Landing campaigns: old\n\nold\n\n## 3. B\n\nb\n";
+        let new = with_campaign_section(text, "## Landing campaigns: new\n\nnew\n");
+        assert_eq!(
+            new,
+            "# Benchmarks\n\nintro\n\n## 1. A\n\na\n\n## 2. B\n\nb\n\n## 3. Landing campaigns: new\n\nnew\n\n"
+        );
+        assert_eq!(with_campaign_section(&new, "## Landing campaigns: new\n\nnew\n"), new);
+    }
 }

@@ -79,18 +79,20 @@ type Result<T> = std::result::Result<T, String>;
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let result = match args.first().map(String::as_str) {
-        Some("fmu") => build_fmu().map(|p| println!("{}", p.display())),
-        Some("test") => test(),
-        Some("demo") | Some("validate") => validate(),
-        Some("bench") => bench(),
-        Some("bench-campaign") => bench_campaign(),
-        Some("venv") => venv().map(|v| println!("{}", v.root.display())),
-        Some("calibrate") => return python_driver(&["validation", "calibrate.py"], &args[1..]),
-        Some("campaign") => return python_driver(&["cosim", "campaign.py"], &args[1..]),
-        Some("compat") => compat(),
-        _ => Err("usage: cargo xtask <fmu|demo|validate|bench|bench-campaign|test|venv|calibrate|campaign|compat>".into()),
-    };
+    let result =
+        match args.first().map(String::as_str) {
+            Some("fmu") => build_fmu().map(|p| println!("{}", p.display())),
+            Some("test") => test(),
+            Some("demo") | Some("validate") => validate(),
+            Some("bench") => bench(),
+            Some("bench-campaign") => bench_campaign(),
+            Some("venv") => venv().map(|v| println!("{}", v.root.display())),
+            Some("calibrate") => return python_driver(&["validation", "calibrate.py"], &args[1..]),
+            Some("campaign") => return python_driver(&["cosim", "campaign.py"], &args[1..]),
+            Some("compat") => compat(),
+            _ => Err("usage: cargo xtask <fmu|demo|validate|bench|bench-campaign|test|venv|calibrate|campaign|compat>"
+                .into()),
+        };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
