@@ -142,7 +142,40 @@ pub(crate) fn rust_code(model: &Model, guid: &str) -> Result<String, String> {
     variable_table(&mut r, model);
     state_code(&mut r, model)?;
     variable_lookup(&mut r, model);
+    tables(&mut r, model);
     Ok(r)
+}
+
+/// `Tables`: everything above as the core's `fmu::Tables`, so that a model's `impl
+/// Exported` names its tables and says only where each state lives.
+fn tables(r: &mut String, model: &Model) {
+    let parameter = |name: &str| match model.variables.iter().find(|v| v.name == name) {
+        Some(v) => format!("Some(vr::{})", v.const_name()),
+        None => "None".to_string(),
+    };
+    let _ = write!(
+        r,
+        "\n/// The tables above as the core's `fmu::Tables`.\npub struct Tables;\n\n\
+         impl ::fmu_core::fmu::Tables for Tables {{\n\
+         \x20   const MODEL_IDENTIFIER: &'static str = MODEL_IDENTIFIER;\n\
+         \x20   const GUID: &'static str = GUID;\n\
+         \x20   const DEFAULT_START_TIME: f64 = DEFAULT_START_TIME;\n\
+         \x20   const INPUTS: &'static [u32] = &Inputs::VRS;\n\
+         \x20   const OUTPUTS: &'static [u32] = &Outputs::VRS;\n\
+         \x20   const TOLERANCE: Option<u32> = {};\n\
+         \x20   const MAX_STEPS: Option<u32> = {};\n\
+         \x20   const STATES: usize = STATES.len();\n\
+         \x20   const TIME_VR: u32 = TIME_VR;\n\
+         \x20   const FMI3_ARRAYS: &'static [(u32, usize)] = FMI3_ARRAYS;\n\n\
+         \x20   fn variables() -> &'static [VariableInfo] {{\n        VARIABLES\n    }}\n\
+         \x20   fn variable(base: BaseType, vr: u32) -> Option<&'static VariableInfo> {{\n        variable(base, vr)\n    }}\n\
+         \x20   fn state_nominal(k: usize) -> f64 {{\n        STATES[k].nominal\n    }}\n\
+         \x20   fn state_index(vr: u32) -> Option<usize> {{\n        state(vr).map(|s| (s.vr - STATES[0].vr) as usize)\n    }}\n\
+         \x20   fn derivative_index(vr: u32) -> Option<usize> {{\n        state_of_derivative(vr).map(|s| (s.vr - STATES[0].vr) as usize)\n    }}\n\
+         }}\n",
+        parameter("solver.rtol"),
+        parameter("solver.max_steps"),
+    );
 }
 
 /// The generated accessors as the core's `ParameterTable`, which `OdeFmu` reads and sets

@@ -68,36 +68,6 @@ impl<M: FmuModel> Instance<M> {
         Ok(OK)
     }
 
-    /// fmi2ExitInitializationMode: the model checks its parameters and computes its
-    /// initial state; then Event Mode (Model Exchange) or StepComplete (co-simulation).
-    pub fn exit_initialization_mode(&mut self) -> Result<sys::fmi2Status, String> {
-        self.model.initialize(self.interface)?;
-        self.state = State::initialized(self.interface);
-        self.event(|| {
-            format!(
-                "fmi2ExitInitializationMode: initialized for {} at time {} s",
-                self.interface.name(),
-                number(self.model.time())
-            )
-        });
-        Ok(OK)
-    }
-
-    /// fmi2Terminate.
-    pub fn terminate(&mut self) -> Result<sys::fmi2Status, String> {
-        self.state = State::Terminated;
-        self.event(|| format!("fmi2Terminate: terminated at time {} s", number(self.model.time())));
-        Ok(OK)
-    }
-
-    /// fmi2Reset: start values, state Instantiated; the logger settings stay.
-    pub fn reset(&mut self) -> Result<sys::fmi2Status, String> {
-        self.model = M::new();
-        self.state = State::Instantiated;
-        self.event(|| "fmi2Reset: back to the start values, state Instantiated".into());
-        Ok(OK)
-    }
-
     // --- values --------------------------------------------------------------------
 
     fn check_get(&self, base: BaseType, vrs: &[u32]) -> Result<(), String> {

@@ -48,12 +48,17 @@ impl Standard for Fmi2 {
     const INSTANCE_TAG: u64 = 0x4650_4d49_4e53_5432; // "FPMINST2"
     const INSTANTIATED: State = State::Instantiated;
     const ERROR_STATE: State = State::Error;
+    const TERMINATED: State = State::Terminated;
+    const PREFIX: &'static str = "fmi2";
     const HANDLE: Kind = Kind::Fmi2;
     const STATE_NAME: &'static str = "FMUstate";
     const STATUS_NAMES: [&'static str; 3] = ["fmi2OK", "fmi2Warning", "fmi2Discard"];
 
     fn name(call: Call) -> impl std::fmt::Display {
         call.name()
+    }
+    fn initialized(interface: Interface) -> State {
+        State::initialized(interface)
     }
     fn check(call: Call, state: State, interface: Interface) -> Result<(), String> {
         call.check(state, interface)

@@ -69,36 +69,6 @@ impl<M: Fmi3Model> Instance<M> {
         Ok(OK)
     }
 
-    /// fmi3ExitInitializationMode: the model checks its parameters and computes its
-    /// initial state; then Event Mode (Model Exchange) or Step Mode (co-simulation).
-    pub fn exit_initialization_mode(&mut self) -> Result<sys::fmi3Status, String> {
-        self.model.initialize(self.interface)?;
-        self.state = State::initialized(self.interface);
-        self.event(|| {
-            format!(
-                "fmi3ExitInitializationMode: initialized for {} at time {} s",
-                self.interface.name(),
-                number(self.model.time())
-            )
-        });
-        Ok(OK)
-    }
-
-    /// fmi3Terminate.
-    pub fn terminate(&mut self) -> Result<sys::fmi3Status, String> {
-        self.state = State::Terminated;
-        self.event(|| format!("fmi3Terminate: terminated at time {} s", number(self.model.time())));
-        Ok(OK)
-    }
-
-    /// fmi3Reset: start values, state Instantiated; the logger settings stay.
-    pub fn reset(&mut self) -> Result<sys::fmi3Status, String> {
-        self.model = M::new();
-        self.state = State::Instantiated;
-        self.event(|| "fmi3Reset: back to the start values, state Instantiated".into());
-        Ok(OK)
-    }
-
     /// A function this FMU does not provide (its capability flag is false, or it belongs
     /// to a mode the FMU never enters): fmi3Error with why.
     pub fn not_provided(&mut self, why: &str) -> Result<sys::fmi3Status, String> {

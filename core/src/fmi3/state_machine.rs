@@ -21,12 +21,17 @@ impl Standard for Fmi3 {
     const INSTANCE_TAG: u64 = 0x4650_4d49_4e53_5433; // "FPMINST3"
     const INSTANTIATED: State = State::Instantiated;
     const ERROR_STATE: State = State::Error;
+    const TERMINATED: State = State::Terminated;
+    const PREFIX: &'static str = "fmi3";
     const HANDLE: Kind = Kind::Fmi3;
     const STATE_NAME: &'static str = "FMUState";
     const STATUS_NAMES: [&'static str; 3] = ["fmi3OK", "fmi3Warning", "fmi3Discard"];
 
     fn name(call: Call) -> impl std::fmt::Display {
         call.name()
+    }
+    fn initialized(interface: Interface) -> State {
+        State::initialized(interface)
     }
     fn check(call: Call, state: State, interface: Interface) -> Result<(), String> {
         call.check(state, interface)

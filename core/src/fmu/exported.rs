@@ -23,8 +23,9 @@ pub trait ParameterTable {
     fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), String>;
 }
 
-/// A model with the interface an FMU exports.
-pub trait Exported: Model<Params: ParameterTable> {
+/// The tables of a model's interface, all generated from its model-description source
+/// (the generator's `variables.rs` implements this for its `Tables`).
+pub trait Tables: 'static {
     /// The model description's `modelIdentifier`.
     const MODEL_IDENTIFIER: &'static str;
     /// The model description's `guid`.
@@ -40,7 +41,7 @@ pub trait Exported: Model<Params: ParameterTable> {
     /// The Integer parameter that limits the integrator's steps within one call.
     const MAX_STEPS: Option<u32>;
     /// Number of continuous states the interface declares (the largest configuration;
-    /// a model may use fewer, see [`state_position`](Self::state_position)).
+    /// a model may use fewer, see [`Exported::state_position`]).
     const STATES: usize;
     /// The FMI 3.0 value reference of the independent variable `time`.
     const TIME_VR: u32;
@@ -58,6 +59,56 @@ pub trait Exported: Model<Params: ParameterTable> {
     fn state_index(vr: u32) -> Option<usize>;
     /// `k` of the state whose derivative has value reference `vr`.
     fn derivative_index(vr: u32) -> Option<usize>;
+}
+
+/// A model with the interface an FMU exports: its generated [`Tables`], and where each
+/// interface state lives in its state vector. The constants and functions forward to the
+/// tables.
+pub trait Exported: Model<Params: ParameterTable> {
+    /// The generated tables of its interface.
+    type Tables: Tables;
+
+    /// [`Tables::MODEL_IDENTIFIER`].
+    const MODEL_IDENTIFIER: &'static str = <Self::Tables as Tables>::MODEL_IDENTIFIER;
+    /// [`Tables::GUID`].
+    const GUID: &'static str = <Self::Tables as Tables>::GUID;
+    /// [`Tables::DEFAULT_START_TIME`].
+    const DEFAULT_START_TIME: f64 = <Self::Tables as Tables>::DEFAULT_START_TIME;
+    /// [`Tables::INPUTS`].
+    const INPUTS: &'static [u32] = <Self::Tables as Tables>::INPUTS;
+    /// [`Tables::OUTPUTS`].
+    const OUTPUTS: &'static [u32] = <Self::Tables as Tables>::OUTPUTS;
+    /// [`Tables::TOLERANCE`].
+    const TOLERANCE: Option<u32> = <Self::Tables as Tables>::TOLERANCE;
+    /// [`Tables::MAX_STEPS`].
+    const MAX_STEPS: Option<u32> = <Self::Tables as Tables>::MAX_STEPS;
+    /// [`Tables::STATES`].
+    const STATES: usize = <Self::Tables as Tables>::STATES;
+    /// [`Tables::TIME_VR`].
+    const TIME_VR: u32 = <Self::Tables as Tables>::TIME_VR;
+    /// [`Tables::FMI3_ARRAYS`].
+    const FMI3_ARRAYS: &'static [(u32, usize)] = <Self::Tables as Tables>::FMI3_ARRAYS;
+
+    /// [`Tables::variables`].
+    fn variables() -> &'static [VariableInfo] {
+        Self::Tables::variables()
+    }
+    /// [`Tables::variable`].
+    fn variable(base: BaseType, vr: u32) -> Option<&'static VariableInfo> {
+        Self::Tables::variable(base, vr)
+    }
+    /// [`Tables::state_nominal`].
+    fn state_nominal(k: usize) -> f64 {
+        Self::Tables::state_nominal(k)
+    }
+    /// [`Tables::state_index`].
+    fn state_index(vr: u32) -> Option<usize> {
+        Self::Tables::state_index(vr)
+    }
+    /// [`Tables::derivative_index`].
+    fn derivative_index(vr: u32) -> Option<usize> {
+        Self::Tables::derivative_index(vr)
+    }
     /// Position of interface state `k` in this model's state vector; `None` for a state
     /// this configuration does not use (value 0, derivative 0, decoupled).
     fn state_position(&self, k: usize) -> Option<usize>;

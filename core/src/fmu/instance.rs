@@ -37,6 +37,10 @@ pub trait Standard: 'static {
     const INSTANTIATED: Self::State;
     /// The state a panic leaves an instance in.
     const ERROR_STATE: Self::State;
+    /// The state after Terminate.
+    const TERMINATED: Self::State;
+    /// The prefix of its functions' C names, "fmi2" or "fmi3".
+    const PREFIX: &'static str;
     /// Which registry its FMU states live in, and what the standard calls them.
     const HANDLE: Kind;
     /// "FMUstate", "FMUState".
@@ -45,6 +49,8 @@ pub trait Standard: 'static {
     const STATUS_NAMES: [&'static str; 3];
     /// The C name of a function, for messages.
     fn name(call: Self::Call) -> impl Display;
+    /// The state ExitInitializationMode leads to for `interface`.
+    fn initialized(interface: Interface) -> Self::State;
     /// `Err` with the reason where `call` is not legal in `state` for `interface`.
     fn check(call: Self::Call, state: Self::State, interface: Interface) -> Result<(), String>;
     /// The interface an instance in `state` was made for, where the state tells.
@@ -154,6 +160,38 @@ impl<M: FmuModel, S: Standard> Instance<M, S> {
     /// SetDebugLogging.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<Status, String> {
         self.logger.set_debug_logging(on, categories)?;
+        Ok(OK)
+    }
+
+    /// ExitInitializationMode: the model checks its parameters and computes its initial
+    /// state; then Event Mode (Model Exchange) or the state of a finished step
+    /// (co-simulation).
+    pub fn exit_initialization_mode(&mut self) -> Result<Status, String> {
+        self.model.initialize(self.interface)?;
+        self.state = S::initialized(self.interface);
+        self.event(|| {
+            format!(
+                "{}ExitInitializationMode: initialized for {} at time {} s",
+                S::PREFIX,
+                self.interface.name(),
+                number(self.model.time())
+            )
+        });
+        Ok(OK)
+    }
+
+    /// Terminate.
+    pub fn terminate(&mut self) -> Result<Status, String> {
+        self.state = S::TERMINATED;
+        self.event(|| format!("{}Terminate: terminated at time {} s", S::PREFIX, number(self.model.time())));
+        Ok(OK)
+    }
+
+    /// Reset: start values, state Instantiated; the logger settings stay.
+    pub fn reset(&mut self) -> Result<Status, String> {
+        self.model = M::new();
+        self.state = S::INSTANTIATED;
+        self.event(|| format!("{}Reset: back to the start values, state Instantiated", S::PREFIX));
         Ok(OK)
     }
 

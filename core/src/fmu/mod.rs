@@ -16,7 +16,7 @@ mod ode_fmu;
 pub mod serialize;
 pub mod variable;
 
-pub use exported::{Exported, ParameterTable};
+pub use exported::{Exported, ParameterTable, Tables};
 pub use interface::Interface;
 pub use model::{Failure, FmuModel};
 pub use ode_fmu::OdeFmu;

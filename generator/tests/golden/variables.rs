@@ -2193,3 +2193,35 @@ pub fn variable(base: BaseType, vr: u32) -> Option<&'static VariableInfo> {
     };
     Some(&VARIABLES[index])
 }
+
+/// The tables above as the core's `fmu::Tables`.
+pub struct Tables;
+
+impl ::fmu_core::fmu::Tables for Tables {
+    const MODEL_IDENTIFIER: &'static str = MODEL_IDENTIFIER;
+    const GUID: &'static str = GUID;
+    const DEFAULT_START_TIME: f64 = DEFAULT_START_TIME;
+    const INPUTS: &'static [u32] = &Inputs::VRS;
+    const OUTPUTS: &'static [u32] = &Outputs::VRS;
+    const TOLERANCE: Option<u32> = Some(vr::SOLVER_RTOL);
+    const MAX_STEPS: Option<u32> = Some(vr::SOLVER_MAX_STEPS);
+    const STATES: usize = STATES.len();
+    const TIME_VR: u32 = TIME_VR;
+    const FMI3_ARRAYS: &'static [(u32, usize)] = FMI3_ARRAYS;
+
+    fn variables() -> &'static [VariableInfo] {
+        VARIABLES
+    }
+    fn variable(base: BaseType, vr: u32) -> Option<&'static VariableInfo> {
+        variable(base, vr)
+    }
+    fn state_nominal(k: usize) -> f64 {
+        STATES[k].nominal
+    }
+    fn state_index(vr: u32) -> Option<usize> {
+        state(vr).map(|s| (s.vr - STATES[0].vr) as usize)
+    }
+    fn derivative_index(vr: u32) -> Option<usize> {
+        state_of_derivative(vr).map(|s| (s.vr - STATES[0].vr) as usize)
+    }
+}
