@@ -47,7 +47,7 @@ OUTPUTS = ("p", "q", "y_piston", "v_piston", "F_clamp", "V_in", "V_leak", "V_sto
 
 
 class Oil:
-    """The valve's compressibility law (fluid/src/lib.rs, the crate hydraulic-fluid): per unit volume the stored oil
+    """The valve's compressibility law (hydraulics/src/oil.rs, the crate hydraulics): per unit volume the stored oil
     S(p) = (1 - a) p / beta + a (1 - (z0/z)^(1/n)), z = p + p_atm - p_vapour, and its
     compliance c(p) = dS/dp, continued linearly below z = 1 Pa."""
 

@@ -22,13 +22,12 @@ pub mod jet_pipe;
 pub mod line;
 pub mod prototype;
 pub mod relief_valve;
-pub mod smooth;
 pub mod spool;
 pub mod torque_motor;
 pub mod transmission_line;
 
-/// The oil's compressibility law, shared with the brake (the workspace crate `fluid/`).
-pub use hydraulic_fluid as oil;
+/// The oil's compressibility law, shared with the brake (the workspace crate `hydraulics/`).
+pub use hydraulics::{oil, smooth};
 
 mod equilibrium;
 mod layout;

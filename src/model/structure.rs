@@ -42,7 +42,7 @@ impl Valve {
         for (first_p, first_q, n) in [(l.brake_p, l.brake_q, l.nb), (l.return_p, l.return_q, l.nr)] {
             for k in 0..=n {
                 let pk = first_p + k;
-                // Each node's compliance depends on its own pressure (entrained air, `fluid/src/lib.rs`).
+                // Each node's compliance depends on its own pressure (entrained air, `hydraulics/src/oil.rs`).
                 row(pk, &[pk]);
                 if k > 0 {
                     row(pk, &[first_q + k - 1]);

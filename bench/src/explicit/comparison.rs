@@ -299,7 +299,7 @@ impl<'a> Comparison<'a> {
         let crossings = switch_crossings(self.valve, self.x0, stable_h / 8.0, 0.01);
         let list: Vec<String> = crossings.iter().map(|(name, t)| format!("{name} at {:.3} ms", t * 1e3)).collect();
         check += &format!(
-            " Switching points of the model's regularised non-smooth terms crossed in the first 10 ms of the step: {}. These terms are only C¹ over widths of 1 to 10 nm (`pos` in src/model/smooth.rs; the stops' damping terms C⁰), which a fixed step crosses within one step; this is the likely reason why the order is lost once the window contains a crossing and why the errors at the 1 ms points do not fall monotonically with h (see the RK4 accuracy trials), so that the bisection for equal accuracy finds a passing step below a failing one rather than a sharp threshold.",
+            " Switching points of the model's regularised non-smooth terms crossed in the first 10 ms of the step: {}. These terms are only C¹ over widths of 1 to 10 nm (`pos` in hydraulics/src/smooth.rs; the stops' damping terms C⁰), which a fixed step crosses within one step; this is the likely reason why the order is lost once the window contains a crossing and why the errors at the 1 ms points do not fall monotonically with h (see the RK4 accuracy trials), so that the bisection for equal accuracy finds a passing step below a failing one rather than a sharp threshold.",
             if list.is_empty() { "none".to_string() } else { list.join(", ") }
         );
         out.order_check = check;

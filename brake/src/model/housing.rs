@@ -1,5 +1,5 @@
 //! The housing and hose: the oil volume `V0 + A·y` (passages, cavities, hose, and the
-//! pistons' swept volume) filled with the valve's oil (crate `hydraulic-fluid`), leakage to
+//! pistons' swept volume) filled with the valve's oil (crate `hydraulics`), leakage to
 //! the drain and the port (cosim/AircraftBrake.py):
 //!
 //! ```text
@@ -10,7 +10,7 @@
 //! inverting S ([`Oil::pressure`]), and the volume balance `V_in − V_leak = w − w(0)` is a
 //! linear invariant that the integrator (Radau IIA, a collocation method) keeps to rounding.
 
-use hydraulic_fluid::{Oil, Properties};
+use hydraulics::oil::{Oil, Properties};
 
 use crate::interface::{OilParameters, Parameters};
 

@@ -17,7 +17,6 @@
 pub mod housing;
 pub mod layout;
 pub mod pistons;
-pub mod smooth;
 pub mod stack;
 pub mod tyre;
 pub mod wheel;

@@ -11,9 +11,9 @@
 //! limit y_max is the other stop. The stops are the valve's actuator's: a stiff spring
 //! (1e9 N/m) critically damped (`2·√(k_s·M)`), their onset rounded over 0.1 µm.
 
-use super::smooth::{pos, pos_dz};
 use super::stack;
 use crate::interface::Parameters;
+use hydraulics::smooth::{pos, pos_dz};
 
 /// Stop contact stiffness [N/m] and the width of its rounding [m].
 pub const STOP_STIFFNESS: f64 = 1e9;

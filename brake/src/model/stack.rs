@@ -8,12 +8,12 @@
 //! ```
 //!
 //! Both kinks (contact at the clearance, the clamp's release) are rounded with
-//! [`pos`](super::smooth::pos): the contact over 1 µm of stroke, the release over the force
+//! [`pos`](hydraulics::smooth::pos): the contact over 1 µm of stroke, the release over the force
 //! of 1 µm of compression, weighted by the contact's ramp (out of contact exactly 0). The torque fades below `ω_eps` so that the wheel does not turn
 //! backwards under a held clamp (a dry-friction stick modelled as a steep viscous law).
 
-use super::smooth::{pos, pos_dz};
 use crate::interface::StackParameters;
+use hydraulics::smooth::{pos, pos_dz};
 
 /// Width of the contact's rounding [m].
 pub const CONTACT_WIDTH: f64 = 1e-6;

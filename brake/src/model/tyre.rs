@@ -12,8 +12,8 @@
 //! exponentially to 0 without crossing it (at v = 0 with ω ≥ 0 the force is ≤ 0: it cannot
 //! push the aircraft backwards).
 
-use super::smooth::at_least;
 use crate::interface::Runway;
+use hydraulics::smooth::at_least;
 
 /// Burckhardt's coefficients `(c1, c2, c3)` of a runway.
 pub fn coefficients(runway: Runway) -> (f64, f64, f64) {

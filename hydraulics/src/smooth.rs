@@ -13,7 +13,7 @@
 /// `eps` of its switching point.
 ///
 /// ```
-/// use brake_pressure_servo_valve::model::smooth::pos;
+/// use hydraulics::smooth::pos;
 /// assert_eq!(pos(1.0, 1e-6), 1.0);
 /// assert_eq!(pos(-1.0, 1e-6), 0.0);
 /// assert_eq!(pos(0.0, 1e-6), 0.25e-6);
@@ -41,6 +41,12 @@ pub fn pos_dz(z: f64, eps: f64) -> f64 {
     }
 }
 
+/// `max(z, lower)` rounded as [`pos`].
+#[inline]
+pub fn at_least(z: f64, lower: f64, eps: f64) -> f64 {
+    lower + pos(z - lower, eps)
+}
+
 /// Turbulent orifice flow with a laminar region near `dp = 0`.
 ///
 /// `Q = cd_a · sqrt(2/ρ) · dp / (dp² + dp_tr²)^¼`: for `|dp| ≫ dp_tr` this is the
@@ -50,7 +56,7 @@ pub fn pos_dz(z: f64, eps: f64) -> f64 {
 /// `2^-¼ ≈ 0.84` of the turbulent value.
 ///
 /// ```
-/// use brake_pressure_servo_valve::model::smooth::orifice;
+/// use hydraulics::smooth::orifice;
 /// let q = orifice(1e-6, 1e7, 850.0, 1e4);
 /// let turbulent = 1e-6 * (2.0 * 1e7 / 850.0_f64).sqrt();
 /// assert!((q / turbulent - 1.0).abs() < 1e-5);
@@ -80,7 +86,7 @@ pub fn lower_stop(x: f64, v: f64, limit: f64, stiffness: f64, damping: f64, widt
 /// `±limit`; 0.1 % below linear at 55 % of the limit, 9 % at the limit.
 ///
 /// ```
-/// use brake_pressure_servo_valve::model::smooth::saturate;
+/// use hydraulics::smooth::saturate;
 /// assert!((saturate(0.5, 1.0) / 0.5 - 1.0).abs() < 1e-3);
 /// assert!((saturate(100.0, 1.0) - 1.0).abs() < 1e-12);
 /// ```
@@ -91,4 +97,24 @@ pub fn saturate(z: f64, limit: f64) -> f64 {
     let r4 = r2 * r2;
     // The eighth root as three square roots (several times cheaper than powf).
     z / (1.0 + r4 * r4).sqrt().sqrt().sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exact_outside_the_width_and_continuous_with_its_slope_inside() {
+        assert_eq!(pos(2e-3, 1e-3), 2e-3);
+        assert_eq!(pos(-2e-3, 1e-3), 0.0);
+        assert_eq!(at_least(0.5, 1.0, 1e-2), 1.0);
+        assert_eq!(at_least(1.5, 1.0, 1e-2), 1.5);
+        for z in [-1e-3, 1e-3] {
+            assert!((pos(z + 1e-12, 1e-3) - pos(z - 1e-12, 1e-3)).abs() < 1e-11);
+            assert!((pos_dz(z + 1e-12, 1e-3) - pos_dz(z - 1e-12, 1e-3)).abs() < 1e-8);
+        }
+        let h = 1e-9;
+        let numeric = (pos(3e-4 + h, 1e-3) - pos(3e-4 - h, 1e-3)) / (2.0 * h);
+        assert!((numeric - pos_dz(3e-4, 1e-3)).abs() < 1e-6);
+    }
 }
