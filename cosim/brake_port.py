@@ -100,11 +100,48 @@ def port_at_rest(valve_fmu: str, valve_type: int = 1, parameters: dict[str, floa
 
 
 def initialise_brake(brake: master.Slave, port: dict[str, float], parameters: dict[str, float] | None) -> None:
-    """The brake at rest at the valve's initial wave (q = 0: p = c), with the line's Zc."""
+    """The brake at rest at the valve's initial wave, with the line's Zc: AircraftBrake.fmu at
+    p0 = c (q = 0), the compiled brake (CompiledBrake) at rest under its input c held (q the
+    leakage: p = c/(1 + Zc*C_leak))."""
     brake.fmu.setupExperiment(startTime=0.0)
     brake.fmu.enterInitializationMode()
     brake.set_values({"Zc": port["brake_port.Zc"], "p0": port["brake_port.c"], **(parameters or {})})
+    brake.set({"c": port["brake_port.c"]})
     brake.fmu.exitInitializationMode()
+
+
+class CompiledBrake(master.Slave):
+    """MainGearBrake.fmu in port coupling as the aircraft brake and the wheel in one, behind
+    AircraftBrake.py's names (master.AIRCRAFT_TO_BRAKE) and Wheel.py's (master.WHEEL_TO_BRAKE,
+    those that are not the brake's): a drop-in for both FMUs of the pair. The brake's
+    parameters are the compiled FMU's start values (the transport brake, the same as
+    AircraftBrake.py's: tests/python/test_brake.py); with `wheel_fmu`, the wheel's are its
+    start values (Wheel.py's) with TRANSPORT_WHEEL on top, as the pair's wheel gets them."""
+
+    def __init__(self, path: str, wheel_fmu: str | None, name: str, log: list[str] | None = None) -> None:
+        super().__init__(path, name, log)
+        wheel_only = {w: b for w, b in master.WHEEL_TO_BRAKE.items() if w not in master.AIRCRAFT_TO_BRAKE}
+        for alias, name_here in {**wheel_only, **master.AIRCRAFT_TO_BRAKE}.items():
+            self.ref[alias], self.type[alias] = self.ref[name_here], self.type[name_here]
+            self.start[alias] = self.start[name_here]
+        wheel = {}
+        if wheel_fmu is not None:
+            wheel_start = {v.name: v.start for v in master.read_model_description(wheel_fmu).modelVariables}
+            wheel = {w: float(wheel_start[w]) for w in wheel_only}
+        self.set_values({"coupling": 2, **wheel, **(TRANSPORT_WHEEL if wheel_fmu is not None else {})})
+
+    def set_values(self, values: dict[str, float]) -> None:
+        super().set_values({n: v for n, v in values.items() if n not in master.WHEEL_NUMERICS})
+
+
+def compiled_rig_parameters(valve_start: dict[str, str]) -> dict[str, float]:
+    """rig_brake_parameters for the compiled brake, whose bounds want a stack (stack.k at
+    least 1e3 N/m) behind a clearance of at most 20 mm (pistons.clearance): the weakest stack
+    at the largest clearance, which the rig's piston does not come near (6.2 mm at 10 MPa
+    against actuator.Kg; its stop at actuator.y_max = 30 mm), so that it never touches; the
+    wheel does not turn (v0 = 0)."""
+    prm = rig_brake_parameters(valve_start)
+    return {**prm, "clearance": 0.02, "k_stack": 1e3, "v0": 0.0}
 
 
 def exchange(valve: master.Slave, brake: master.Slave, valve_out: dict[str, float],
@@ -126,9 +163,10 @@ PORT_NAMES = ["valve." + n for n in VALVE_PORT_OUTPUTS] + ["brake." + n for n in
 class PortRollout:
     """The coupled steps of one rollout through the port: the controller on the wheel's state
     at t, the wheel on the brake's pistons at t, brake and valve on each other's port values
-    at t."""
+    at t. wheel None: the brake carries the wheel (CompiledBrake), one FMU whose step takes
+    both, its time the brake's."""
 
-    def __init__(self, valve: master.Slave, brake: master.Slave, wheel: master.Slave,
+    def __init__(self, valve: master.Slave, brake: master.Slave, wheel: master.Slave | None,
                  timing: dict[str, float]) -> None:
         self.valve, self.brake, self.wheel, self.timing = valve, brake, wheel, timing
         for part in ("valve", "wheel", "brake"):
@@ -140,7 +178,7 @@ class PortRollout:
         n = int(round(t_end / h))
         rows = []
         valve_out, brake_out, wheel_out = valve.get(VALVE_PORT_OUTPUTS), brake.get(BRAKE_OUTPUTS), \
-            wheel.get(master.WHEEL_OUTPUTS)
+            (wheel or brake).get(master.WHEEL_OUTPUTS)
         for k in range(n + 1):
             t = k * h
             i_cmd = (controller(t, h, wheel_out["slip"], wheel_out["a_wheel"], wheel_out["v"]) if antiskid
@@ -154,13 +192,16 @@ class PortRollout:
             if k == n or wheel_out["v"] <= v_stop:
                 break
             t0 = time.perf_counter()
-            wheel.set({"p_brake": brake_out["p"], "y_piston": brake_out["y_piston"],
-                       "v_piston": brake_out["v_piston"]})
-            wheel.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-            wheel_out = wheel.get(master.WHEEL_OUTPUTS)
+            if wheel is not None:
+                wheel.set({"p_brake": brake_out["p"], "y_piston": brake_out["y_piston"],
+                           "v_piston": brake_out["v_piston"]})
+                wheel.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+                wheel_out = wheel.get(master.WHEEL_OUTPUTS)
             t1 = time.perf_counter()
             brake.set({"c": valve_out["brake_port.c"]})
             brake.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            if wheel is None:
+                wheel_out = brake.get(master.WHEEL_OUTPUTS)
             t2 = time.perf_counter()
             valve.set({"current": i_cmd, "brake_port.p": brake_out["p"], "brake_port.q": brake_out["q"]})
             valve.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
@@ -185,19 +226,22 @@ def corner_value(points: list[tuple[float, float]], t: float) -> float:
 
 def step_response(points: list[tuple[float, float]], t_end: float, h: float, load: str,
                   valve_fmu: str | None = None, brake_fmu: str | None = None, valve_type: int = 1,
-                  log: list[str] | None = None) -> dict[str, np.ndarray]:
+                  log: list[str] | None = None, brake_type: str = "python") -> dict[str, np.ndarray]:
     """The valve on its own test rig (load = "rig": the paper's actuator inside the FMU) or
-    through the port with the brake FMU configured as that actuator (load = "port"), the
-    current following the corners `points` at every communication point: time, current,
-    p_brake and y_piston (the actuator's: the brake FMU's own in port mode), and in port
-    mode the port's exchange."""
+    through the port with the brake FMU configured as that actuator (load = "port";
+    brake_type "python" AircraftBrake.fmu at brake_fmu, "fmu" the compiled brake at brake_fmu
+    or master.BRAKE_FMU, compiled_rig_parameters), the current following the corners `points`
+    at every communication point: time, current, p_brake and y_piston (the actuator's: the
+    brake FMU's own in port mode), and in port mode the port's exchange."""
     valve = master.Slave(valve_fmu or master.VALVE_FMU, "valve", log)
     brake = None
     try:
         if load == "port":
-            brake = master.Slave(brake_fmu, "brake", log)
+            compiled = brake_type == "fmu"
+            brake = (CompiledBrake(brake_fmu or master.BRAKE_FMU, None, "brake", log) if compiled
+                     else master.Slave(brake_fmu, "brake", log))
             port = initialise_port_valve(valve, valve_type, None, None)
-            initialise_brake(brake, port, rig_brake_parameters(valve.start))
+            initialise_brake(brake, port, (compiled_rig_parameters if compiled else rig_brake_parameters)(valve.start))
         else:
             valve.fmu.setupExperiment(startTime=0.0)
             valve.fmu.enterInitializationMode()
@@ -241,23 +285,32 @@ def run(h: float, t_end: float, v0: float, surface: int, valve: int, antiskid: b
         valve_fmu: str | None, valve_parameters: dict[str, float] | None,
         wheel_parameters: dict[str, float] | None, brake_parameters: dict[str, float] | None,
         antiskid_gains: dict[str, float] | None, v_stop: float, timing: dict[str, float],
-        log: list[str] | None) -> dict[str, np.ndarray]:
+        log: list[str] | None, brake_type: str = "python") -> dict[str, np.ndarray]:
     """master.run with load = "port": the rollout with the valve in port mode, the aircraft
     brake (brake_fmu, built here if None; brake_parameters by name) and the transport wheel
-    (wheel_parameters on top). The result has master.run's columns (p_brake, y_piston,
-    v_piston the brake's) and the port's, "valve.*" and "brake.*"."""
+    (wheel_parameters on top); brake_type "fmu" the compiled brake and wheel in one
+    (CompiledBrake, brake_fmu or master.BRAKE_FMU; the same parameter names). The result has
+    master.run's columns (p_brake, y_piston, v_piston the brake's) and the port's, "valve.*"
+    and "brake.*"."""
     build_dir = None
-    if brake_fmu is None:
+    if brake_fmu is None and brake_type == "python":
         build_dir = master.tempfile.mkdtemp()
         brake_fmu = build_brake(build_dir)
-    slaves = [master.Slave(valve_fmu or master.VALVE_FMU, "valve", log), master.Slave(brake_fmu, "brake", log),
-              master.Slave(wheel_fmu, "wheel", log)]
-    valve_slave, brake, wheel = slaves
+    slaves = [master.Slave(valve_fmu or master.VALVE_FMU, "valve", log)]
+    if brake_type == "fmu":
+        slaves.append(CompiledBrake(brake_fmu or master.BRAKE_FMU, wheel_fmu, "brake", log))
+    else:
+        slaves += [master.Slave(brake_fmu, "brake", log), master.Slave(wheel_fmu, "wheel", log)]
+    valve_slave, brake, wheel = (slaves + [None])[:3]
     try:
         port = initialise_port_valve(valve_slave, valve, p_supply, valve_parameters)
-        initialise_brake(brake, port, brake_parameters)
-        master.initialise_wheel(wheel, v0, surface, {**wheel_parameters_for(brake.start, brake_parameters),
-                                                     **(wheel_parameters or {})})
+        if wheel is None:  # one initialization for brake and wheel
+            initialise_brake(brake, port, {"v0": v0, "surface": surface, **(wheel_parameters or {}),
+                                           **(brake_parameters or {})})
+        else:
+            initialise_brake(brake, port, brake_parameters)
+            master.initialise_wheel(wheel, v0, surface, {**wheel_parameters_for(brake.start, brake_parameters),
+                                                         **(wheel_parameters or {})})
         controller = AntiSkidLaw(**(antiskid_gains or {}))
         return PortRollout(valve_slave, brake, wheel, timing).run(controller, h, t_end, antiskid, fixed_current,
                                                                   record_every, v_stop)

@@ -9,9 +9,10 @@ valve current for the step.
 
 With --load port the valve's brake line ends at its hydraulic port, coupled to the aircraft
 brake FMU (cosim/AircraftBrake.py) that drives a transport aircraft's wheel
-(cosim/brake_port.py).
+(cosim/brake_port.py). With --brake fmu the compiled brake and wheel MainGearBrake.fmu
+(brake/, `cargo xtask fmu`) takes the place of the pythonfmu models, in either load.
 
-    python cosim/master.py [--surface 2] [--valve 1] [--v0 70] [--t-end 10] [--h 1e-3] [--load port]
+    python cosim/master.py [--surface 2] [--valve 1] [--v0 70] [--t-end 10] [--h 1e-3] [--load port] [--brake fmu]
 """
 import argparse
 import os
@@ -51,8 +52,23 @@ WHEEL_TO_BRAKE = {
     "v_min": "tyre.v_min", "m": "aircraft.m", "g": "aircraft.g", "rho": "aircraft.rho", "CdA": "aircraft.CdA",
     "v0": "aircraft.v0", "surface": "runway",
 }
-# Wheel.py's RK4 substep: the compiled FMU's integrator controls its own error
-WHEEL_NUMERICS = ("h_max",)
+# AircraftBrake.py's names (the pythonfmu brake of cosim/brake_port.py) -> MainGearBrake.fmu's
+# (coupling = port): the one place they are mapped. F_clamp, V_in, V_leak, V_stored and E_in
+# have the same names in both; the wheel's names are WHEEL_TO_BRAKE's, those that are not
+# also the brake's (the stack law, the springs: the brake's through the port).
+AIRCRAFT_TO_BRAKE = {
+    "c": "brake_port.c", "p": "brake_port.p", "q": "brake_port.q", "y_piston": "stroke", "v_piston": "stroke_rate",
+    "Zc": "brake_port.Zc", "n_pistons": "pistons.n", "A_piston": "pistons.A", "m_piston": "pistons.m",
+    "b_piston": "pistons.b", "F_seal": "pistons.F_seal", "v_seal": "pistons.v_seal", "F_return0": "pistons.F_return0",
+    "k_return": "pistons.k_return", "clearance": "pistons.clearance", "y_max": "pistons.y_max", "k_stack": "stack.k",
+    "d_stack": "stack.d", "V0": "housing.V0", "C_leak": "housing.C_leak", "beta": "oil.beta",
+    "air_fraction": "oil.air_fraction", "polytropic_index": "oil.polytropic_index", "p_atm": "oil.p_atm",
+    "p_vapour": "oil.p_vapour",
+}
+# Wheel.py's and AircraftBrake.py's substeps (the compiled FMU's integrator controls its own
+# error) and AircraftBrake.py's p0 (the compiled brake starts at rest under the wave
+# brake_port.c it is given at initialization): names with no counterpart
+WHEEL_NUMERICS = ("h_max", "p0")
 
 
 def build_wheel(out_dir: str) -> str:
@@ -207,13 +223,15 @@ def run(h: float = 1e-3, t_end: float = 5.0, v0: float = 70.0, surface: int = 1,
     collects the FMUs' log messages. load "rig" is the valve's own actuator with the wheel's
     stack force as F_load; "port" couples the valve's brake port to the aircraft brake FMU
     (brake_fmu, built if None; brake_parameters by name) driving a transport wheel
-    (cosim/brake_port.py). brake "python" is the wheel of Wheel.fmu, "fmu" (rig only) the
-    compiled MainGearBrake.fmu (brake_fmu, or BRAKE_FMU if None) on Wheel.py's parameters
-    (CompiledWheel)."""
+    (cosim/brake_port.py). brake "python" is the wheel of Wheel.fmu (and through the port
+    the aircraft brake AircraftBrake.fmu), "fmu" the compiled MainGearBrake.fmu (brake_fmu,
+    or BRAKE_FMU if None): in rig coupling on Wheel.py's parameters (CompiledWheel), through
+    the port as brake and wheel in one (brake_port.CompiledBrake; brake_parameters by
+    AircraftBrake.py's names, wheel_parameters by Wheel.py's)."""
     if load not in ("rig", "port"):
         raise ValueError(f"load = {load!r}: \"rig\" or \"port\"")
-    if brake not in ("python", "fmu") or (brake == "fmu" and load != "rig"):
-        raise ValueError(f"brake = {brake!r}: \"python\", or \"fmu\" with load = \"rig\"")
+    if brake not in ("python", "fmu"):
+        raise ValueError(f"brake = {brake!r}: \"python\" or \"fmu\"")
     build_dir = None
     if wheel_fmu is None:
         build_dir = tempfile.mkdtemp()
@@ -224,7 +242,8 @@ def run(h: float = 1e-3, t_end: float = 5.0, v0: float = 70.0, surface: int = 1,
         try:
             return brake_port.run(h, t_end, v0, surface, valve, antiskid, wheel_fmu, brake_fmu, p_supply,
                                   record_every, fixed_current, valve_fmu, valve_parameters, wheel_parameters,
-                                  brake_parameters, antiskid_gains, v_stop, timing if timing is not None else {}, log)
+                                  brake_parameters, antiskid_gains, v_stop, timing if timing is not None else {}, log,
+                                  brake)
         finally:
             if build_dir:
                 shutil.rmtree(build_dir, ignore_errors=True)
@@ -302,9 +321,11 @@ def main() -> None:
     ap.add_argument("--h", type=float, default=1e-3)
     ap.add_argument("--no-antiskid", action="store_true")
     ap.add_argument("--load", choices=("rig", "port"), default="rig")
+    ap.add_argument("--brake", choices=("python", "fmu"), default="python",
+                    help="python: the pythonfmu wheel (and aircraft brake); fmu: the compiled MainGearBrake.fmu")
     args = ap.parse_args()
     r = run(h=args.h, t_end=args.t_end, v0=args.v0, surface=args.surface, valve=args.valve,
-            antiskid=not args.no_antiskid, load=args.load)
+            antiskid=not args.no_antiskid, load=args.load, brake=args.brake)
     t = r["time"]
     for tt in np.linspace(0, t[-1], 11):
         j = np.searchsorted(t, tt)
