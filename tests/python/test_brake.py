@@ -17,6 +17,8 @@ from fmpy.validation import validate_fmu
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.join(REPO, "cosim"))
+sys.path.insert(0, os.path.join(REPO, "validation"))
+import brake_port  # noqa: E402
 import master  # noqa: E402
 
 DRY, WET = 1, 2
@@ -77,6 +79,109 @@ def test_the_compiled_wheel_stops_where_the_python_wheel_stops(wheel, surface):
     assert abs(lost - dissipated) < 1e-5 * lost
 
 
-def test_the_compiled_wheel_is_for_the_rig():
-    with pytest.raises(ValueError):
-        master.run(load="port", brake="fmu")
+def test_an_unknown_brake_is_refused():
+    with pytest.raises(ValueError, match="brake = 'matlab'"):
+        master.run(load="port", brake="matlab")
+
+
+# --- through the hydraulic port: the compiled brake against the pythonfmu pair ----------------
+
+
+def test_the_compiled_defaults_are_the_pairs():
+    """CompiledBrake runs the compiled FMU on its own start values for the brake: they are
+    AircraftBrake.py's (through master.AIRCRAFT_TO_BRAKE; Zc is set from the valve in both),
+    and its wheel's are TRANSPORT_WHEEL's, so that the comparison below is on one set."""
+    from AircraftBrake import AircraftBrake
+
+    pair = AircraftBrake(instance_name="defaults", resources=None, visible=False)
+    start = {v.name: v.start for v in read_model_description(master.BRAKE_FMU).modelVariables}
+    parameters = [n for n in master.AIRCRAFT_TO_BRAKE if n not in ("c", "p", "q", "y_piston", "v_piston", "Zc")]
+    assert len(parameters) == 19
+    for name in parameters:
+        assert float(start[master.AIRCRAFT_TO_BRAKE[name]]) == float(getattr(pair, name)), name
+    for name, value in brake_port.TRANSPORT_WHEEL.items():
+        if name not in master.WHEEL_NUMERICS:
+            assert float(start[master.WHEEL_TO_BRAKE[name]]) == value, name
+
+
+@pytest.fixture(scope="module")
+def pair_brake(tmp_path_factory):
+    """AircraftBrake.fmu, the pythonfmu brake of the pair."""
+    return brake_port.build_brake(str(tmp_path_factory.mktemp("brake")))
+
+
+@pytest.fixture(scope="module")
+def port_rollouts(wheel, pair_brake):
+    """From 70 m/s to 0.01 m/s at 1 ms through the port, dry and wet: the pythonfmu pair
+    (AircraftBrake.fmu + Wheel.fmu) and the compiled brake and wheel in one."""
+    out = {}
+    for surface in (DRY, WET):
+        for brake, fmu in (("python", pair_brake), ("fmu", master.BRAKE_FMU)):
+            out[surface, brake] = master.run(h=1e-3, t_end=12.0, v0=70.0, surface=surface, wheel_fmu=wheel,
+                                             load="port", brake=brake, brake_fmu=fmu, v_stop=0.01)
+    return out
+
+
+@pytest.mark.parametrize("surface", [DRY, WET])
+def test_the_compiled_brake_on_the_port_stops_where_the_pair_stops(port_rollouts, surface):
+    """The compiled brake and wheel against the pair through the port on the same
+    parameters. Measured at 1 ms: stop distance dry 258.545 against 258.578 m (-1.26e-4),
+    wet 332.82 against 335.06 m (-6.7e-3); the peak brake pressure (10.03 MPa) within 1.4e-9
+    dry and 1.4e-7 wet; no release dry, wet 23 against 25, the first at the same step, the
+    first ten within 4 ms. The pair couples brake and wheel by a Jacobi exchange (the wheel
+    takes the brake's stroke at t, held over the step: its clamp force lags the compiled
+    model's by up to one step); the difference falls with the step, dry -6.3e-5 at 0.5 ms,
+    -3.1e-5 at 0.25 ms, wet -5.5e-3 and -7.5e-4 (validation/COSIMULATION.md). Bounds about
+    ten times these; the compiled model's energy and volume balances as in rig coupling."""
+    pair, compiled = port_rollouts[surface, "python"], port_rollouts[surface, "fmu"]
+    for r in (pair, compiled):
+        assert r["v"][-1] <= 0.01 and r["v"][-2] > 0.01
+    ratio = compiled["x"][-1] / pair["x"][-1] - 1.0
+    assert abs(ratio) < (1.5e-3 if surface == DRY else 5e-2), (compiled["x"][-1], pair["x"][-1])
+    peak = compiled["p_brake"].max() / pair["p_brake"].max() - 1.0
+    assert abs(peak) < (2e-8 if surface == DRY else 2e-6), peak
+    assert 1.0e7 < compiled["p_brake"].max() < 1.01e7
+    a, b = releases(pair), releases(compiled)
+    if surface == DRY:
+        assert a.size == b.size == 0, (a, b)
+    else:
+        assert a.size > 15 and abs(a.size - b.size) <= 5, (a, b)
+        assert a[0] == b[0] and np.abs(a[:10] - b[:10]).max() < 0.04, (a[:10], b[:10])
+    lost = compiled["E_kin"][0] - compiled["E_kin"][-1]
+    dissipated = compiled["E_brake"][-1] + compiled["E_tyre"][-1] + compiled["E_drag"][-1]
+    assert abs(lost - dissipated) < 1e-8 * lost
+    volume = compiled["brake.V_in"] - compiled["brake.V_leak"] - compiled["brake.V_stored"]
+    assert np.abs(volume).max() < 1e-12 * compiled["brake.V_stored"].max()
+
+
+@pytest.fixture(scope="module")
+def rig_steps(pair_brake):
+    """The paper's 20 and 40 mA steps (to 1 s) at 1 ms: the valve in rig mode, and through
+    the port the rig's actuator as the compiled brake (compiled_rig_parameters) and as
+    AircraftBrake.fmu (rig_brake_parameters)."""
+    from rig import EXPERIMENTS
+
+    out = {}
+    for name in ("step_20mA", "step_40mA"):
+        points = EXPERIMENTS[name][0]
+        out[name] = (brake_port.step_response(points, 1.0, 1e-3, "rig"),
+                     brake_port.step_response(points, 1.0, 1e-3, "port", brake_type="fmu"),
+                     brake_port.step_response(points, 1.0, 1e-3, "port", brake_fmu=pair_brake))
+    return out
+
+
+@pytest.mark.parametrize("name", ["step_20mA", "step_40mA"])
+def test_the_compiled_brake_as_the_rigs_actuator_is_the_rig(rig_steps, name):
+    """The compiled brake with the rig's actuator on the far side of the port against the
+    rig mode: steady pressure within 3e-9 (measured 8e-11 at 20 mA, 3.2e-10 at 40 mA),
+    overshoot within 0.4 point of the rig's as issue 20's port test (measured 6.770 -> 6.930 %
+    and 4.791 -> 4.986 %: the wave held over the step) and within 0.1 point of
+    AircraftBrake.fmu's in the same place (measured 0.008 and 0.001 point: the same brake)."""
+    from metrics import step_figures
+    from rig import T_STEP
+
+    rig, compiled, pair = (step_figures(r["time"], r["p_brake"], T_STEP, interpolate=True) for r in rig_steps[name])
+    assert abs(compiled["steady"] / rig["steady"] - 1.0) < 3e-9
+    assert abs(compiled["overshoot"] - rig["overshoot"]) < 4e-3
+    assert abs(compiled["overshoot"] - pair["overshoot"]) < 1e-3
+    assert rig_steps[name][1]["y_piston"].max() < 0.01  # the stack 20 mm out is never touched
