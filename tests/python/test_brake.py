@@ -11,7 +11,7 @@ import sys
 
 import numpy as np
 import pytest
-from fmpy import read_model_description
+from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
@@ -185,3 +185,79 @@ def test_the_compiled_brake_as_the_rigs_actuator_is_the_rig(rig_steps, name):
     assert abs(compiled["overshoot"] - rig["overshoot"]) < 4e-3
     assert abs(compiled["overshoot"] - pair["overshoot"]) < 1e-3
     assert rig_steps[name][1]["y_piston"].max() < 0.01  # the stack 20 mm out is never touched
+
+
+# --- Model Exchange and FMI 3.0 through fmpy -------------------------------------------------
+
+FMU3 = os.environ.get("MAIN_GEAR_BRAKE_FMU3", os.path.join(REPO, "target", "fmu", "fmi3", "MainGearBrake.fmu"))
+COMPARED = ["v", "omega", "x", "F_clamp", "brake_port.p", "E_brake", "stroke"]
+# the wave at the brake's port held at 0 and from 0.1 s at 5 MPa (a step: the time repeated),
+# the rig's inputs at 0
+HELD_WAVE = np.array([(t, c, 0.0, 0.0, 0.0) for t, c in ((0.0, 0.0), (0.1, 0.0), (0.1, 5e6), (3.0, 5e6))],
+                     dtype=[("time", float), ("brake_port.c", float), ("y_piston", float), ("v_piston", float),
+                            ("p_brake", float)])
+CASES = {"free-rolling": ({}, None, 5.0), "braked": ({"coupling": 2}, HELD_WAVE, 3.0)}
+
+
+def test_the_fmi3_model_description_is_valid():
+    assert os.path.isfile(FMU3), f"{FMU3} is missing: build it with `cargo xtask fmu`"
+    assert validate_fmu(FMU3) == []
+    md = read_model_description(FMU3)
+    assert md.fmiVersion == "3.0" and md.modelExchange is not None and md.coSimulation is not None
+
+
+def on_grid(r: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """The rows of r at the times t, the last of each time (Model Exchange records both sides
+    of the input's step)."""
+    r = r[np.r_[r["time"][1:] != r["time"][:-1], True]]
+    assert np.allclose(r["time"], t, rtol=0.0, atol=1e-9)
+    return r
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_model_exchange_and_fmi3_are_the_cosimulation(case):
+    """fmpy's simulate_fmu at 1 ms output: the FMI 2.0 FMU as Model Exchange (fmpy's CVode at
+    the DefaultExperiment tolerance 1e-6) and the FMI 3.0 FMU in co-simulation against the
+    FMI 2.0 co-simulation, free-rolling from 70 m/s for 5 s (rig coupling, no input) and
+    braked by the wave held at 5 MPa from 0.1 s for 3 s (port coupling: the clearance
+    closes, the stack clamps). The largest difference over the run, relative to the
+    output's largest value, measured free-rolling 1.5e-5 (omega, the wheel's spin-up from
+    v0/R at the start; v 8.8e-8, x 1.6e-7), braked 9.3e-5 (brake_port.p, the fill after the
+    step; F_clamp 8.7e-6, omega 1.5e-5); bounds 10 times. FMI 3.0 co-simulation is the same
+    core and integrator: bit for bit."""
+    start, signal, stop = CASES[case]
+    runs = {kind: simulate_fmu(fmu, fmi_type=fmi_type, start_values=start, input=signal, stop_time=stop,
+                               output_interval=1e-3, output=COMPARED)
+            for kind, fmu, fmi_type in (("cs2", master.BRAKE_FMU, "CoSimulation"),
+                                        ("me2", master.BRAKE_FMU, "ModelExchange"),
+                                        ("cs3", FMU3, "CoSimulation"))}
+    cs = runs["cs2"]
+    me = on_grid(runs["me2"], cs["time"])
+    bound = 2e-4 if case == "free-rolling" else 1e-3
+    for name in COMPARED:
+        scale = max(np.abs(cs[name]).max(), 1e-30)
+        assert np.abs(me[name] - cs[name]).max() < bound * scale, name
+        assert np.array_equal(runs["cs3"][name], cs[name]), name
+    assert cs["v"][-1] < 70.0 and (case == "free-rolling") == (cs["F_clamp"].max() == 0.0)
+
+
+# --- the docs against the model description --------------------------------------------------
+
+
+def test_cosimulation_md_lists_every_parameter():
+    """validation/COSIMULATION.md's section on the compiled brake has a row for every
+    parameter of MainGearBrake's model description with its start value, and no row for a
+    name that is not one (as the valve's src/interface.rs does for MODEL.md)."""
+    with open(os.path.join(REPO, "validation", "COSIMULATION.md")) as f:
+        section = f.read().split("## The compiled brake and wheel", 1)[1].split("\n## ", 1)[0]
+    rows = {}
+    for line in section.splitlines():
+        if line.startswith("| `"):
+            cells = [c.strip() for c in line.split("|")]
+            rows[cells[1].strip("`")] = cells[2]
+    md = read_model_description(master.BRAKE_FMU)
+    parameters = {v.name: v.start for v in md.modelVariables if v.causality == "parameter"}
+    assert len(parameters) == 36
+    assert set(rows) == set(parameters), set(rows) ^ set(parameters)
+    for name, start in parameters.items():
+        assert float(rows[name]) == float(start), f"COSIMULATION.md: {name} is {rows[name]}, the model says {start}"
