@@ -254,6 +254,45 @@ def test_compiled_brake_campaign(tmp_path, client, wheel):
     assert (abs(ratio - 1.0) < 5e-3).all(), ratio
 
 
+def test_compiled_brake_port_campaign(tmp_path, client, wheel):
+    """brake = "fmu" with coupling = "port": the campaign ships MainGearBrake.fmu to the
+    workers, which run it through the valve's port as brake and wheel in one
+    (brake_port.CompiledBrake), against the same run with the pythonfmu pair
+    (AircraftBrake.fmu + Wheel.fmu) one after the other: a dry stop from 15 m/s, the
+    transport wheel's 16 t. Measured: stop distance 14.925 m against the pair's 14.932 m
+    (-5.0e-4: the Jacobi coupling of the pair's brake and wheel, validation/COSIMULATION.md);
+    bound 5e-3."""
+    import brake_port
+
+    if not os.path.isfile(COMPILED_BRAKE_FMU):
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"{COMPILED_BRAKE_FMU} is missing: `cargo xtask fmu` builds it")
+        pytest.skip(f"{COMPILED_BRAKE_FMU} is missing: `cargo xtask fmu` builds it")
+    text = PORT_SPEC
+    fmu = load_spec(write_spec(tmp_path, text.replace('"python"', '"fmu"'), "fmu.toml"), master.VALVE_FMU)
+    out = str(tmp_path / "fmu.parquet")
+    counts = campaign.run_campaign(fmu, out, client, master.VALVE_FMU, wheel, brake_fmu=COMPILED_BRAKE_FMU)
+    row = pd.read_parquet(out).iloc[0]
+    assert counts["ok"] == 1 and row["status"] == "ok", row["status"]
+    assert row["mass"] == 16000.0 and row["time_brake"] > 0.0
+    python = load_spec(write_spec(tmp_path, text, "python.toml"), master.VALVE_FMU)
+    pair = run_one(python.runs()[0], master.VALVE_FMU, wheel, python.valve_items, python.h, python.v_stop,
+                   coupling="port", brake_fmu=brake_port.build_brake(str(tmp_path)), brake="python")
+    assert pair["status"] == "ok", pair["status"]
+    assert abs(row["stop_distance"] / pair["stop_distance"] - 1.0) < 5e-3, (row["stop_distance"], pair)
+
+
+PORT_SPEC = """
+brake = "python"
+coupling = "port"
+valves = ["TSBPSV"]
+runways = ["dry"]
+speeds = [15.0]
+samples = 1
+seed = 11
+"""
+
+
 def test_fmu_discard_is_recorded(tmp_path, wheel):
     spec = load_spec(write_spec(tmp_path, SMALL + '\n[parameters]\n"solver.max_steps" = 2\n'), master.VALVE_FMU)
     row = run_one(spec.runs()[0], master.VALVE_FMU, wheel, spec.valve_items, spec.h, spec.v_stop)
