@@ -11,6 +11,12 @@ The brake is either the aircraft brake of AircraftBrake.py or, for the equivalen
 rig (load = rig), the rig's actuator of the valve FMU: one piston of actuator.Ag, mass Mg,
 spring Kg, damping Bg + B_seal, leakage Cb, stops at 0 and y_max, and the chamber
 actuator.Vgb less the brake line's own volume (rig_brake_parameters).
+
+With brake "fmu" the compiled brake and wheel MainGearBrake.fmu (brake/, coupling = port)
+takes the place of both AircraftBrake.fmu and Wheel.fmu (CompiledBrake, the names mapped in
+master.AIRCRAFT_TO_BRAKE and master.WHEEL_TO_BRAKE): one FMU, its brake and wheel in one
+model and one integrator, coupled to the valve by the same Jacobi exchange; as the rig's
+actuator with compiled_rig_parameters.
 """
 import math
 import os

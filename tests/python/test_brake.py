@@ -1,9 +1,15 @@
 """The compiled brake and wheel, MainGearBrake.fmu (brake/, `cargo xtask fmu`), through fmpy:
-its model description valid, non-finite input refused, and in rig coupling the closed loop
-with the valve FMU and the anti-skid against the same loop with the pythonfmu wheel
-(cosim/Wheel.py, the foreign model) on the same parameters (master.run(brake="fmu")).
+its model descriptions valid (FMI 2.0 and 3.0), non-finite input refused; in rig coupling
+the closed loop with the valve FMU and the anti-skid against the same loop with the
+pythonfmu wheel (cosim/Wheel.py, the foreign model) on the same parameters
+(master.run(brake="fmu")); through the valve's hydraulic port against the pythonfmu pair
+AircraftBrake.fmu + Wheel.fmu (master.run(load="port", brake="fmu")), and as the rig's
+actuator on the port against the rig mode; Model Exchange and FMI 3.0 against the FMI 2.0
+co-simulation; validation/COSIMULATION.md's parameter table against the model description.
 
-The FMUs are $BPSV_FMU and $MAIN_GEAR_BRAKE_FMU, or target/fmu/.
+The FMUs are $BPSV_FMU, $MAIN_GEAR_BRAKE_FMU and $MAIN_GEAR_BRAKE_FMU3, or target/fmu/.
+About 26 s on the 2-core development machine (37 s while it is shared), 14 s of it the four
+port rollouts (most of it the pair's two).
 """
 
 import os
