@@ -1,6 +1,7 @@
 //! Memory: valgrind memcheck over 1000 instantiate / initialize / step / serialize /
 //! deserialize / free cycles through the packaged FMU's shared library (no leak, no
-//! invalid access; skipped with a message where valgrind is not installed), and the heap
+//! invalid access; under `CI=true` a missing valgrind fails the test, elsewhere the test
+//! passes with a message saying the leak check did not run), and the heap
 //! an instance holds, measured with a counting allocator around the same code linked into
 //! this test (the library as an rlib).
 //!
@@ -272,7 +273,13 @@ fn valgrind_finds_no_leak_and_no_invalid_access() {
         return;
     }
     let Some(valgrind) = valgrind() else {
-        println!("SKIPPED: valgrind is not installed (apt-get install valgrind); the leak check did not run");
+        // On CI a missing tool is a failure, not a skip (.ci/run installs valgrind).
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "valgrind is not installed and CI=true: the leak check cannot run (apt-get install -y valgrind)"
+        );
+        eprintln!("NOT RUN: valgrind is not installed (apt-get install valgrind); the leak check did not run");
+        println!("NOT RUN: valgrind is not installed (apt-get install valgrind); the leak check did not run");
         return;
     };
     let cycles = std::env::var("BPSV_CYCLES").unwrap_or_else(|_| "1000".into());

@@ -431,13 +431,28 @@ fn run_echo(cmd: &mut Command, keep: impl Fn(&str) -> bool) -> Result<(bool, Vec
     Ok((status.success(), kept))
 }
 
+/// Whether this is a CI run (`CI=true`, as GitHub, GitLab and `.ci/run`'s callers set it).
+fn on_ci() -> bool {
+    std::env::var("CI").as_deref() == Ok("true")
+}
+
+/// A check whose tool is missing: an error on CI (where nothing is skipped in silence:
+/// `.ci/run` installs the tool), a notice that the check did not run elsewhere.
+fn tool_missing(what: &str) -> Result<()> {
+    if on_ci() {
+        return Err(format!("{what} and CI=true: the check cannot be skipped"));
+    }
+    println!("xtask: NOT RUN: {what}");
+    Ok(())
+}
+
 /// `cargo fmt --check` over the workspace (rustfmt.toml): an error naming the command to
-/// run when the sources are not formatted; a notice when rustfmt is not installed.
+/// run when the sources are not formatted; when rustfmt is not installed, an error under
+/// `CI=true` and a notice otherwise.
 fn check_format() -> Result<()> {
     let installed = cargo(&[]).args(["fmt", "--version"]).stdout(Stdio::null()).stderr(Stdio::null()).status();
     if !installed.is_ok_and(|s| s.success()) {
-        println!("xtask: rustfmt is not installed (rustup component add rustfmt): formatting not checked");
-        return Ok(());
+        return tool_missing("rustfmt is not installed (rustup component add rustfmt): formatting not checked");
     }
     let status = cargo(&[]).args(["fmt", "--all", "--check"]).stdout(Stdio::null()).status();
     match status {
@@ -457,12 +472,11 @@ fn check_python(venv: &Venv) -> Result<()> {
 }
 
 /// `cargo clippy --workspace --all-targets -- -D warnings` (release profile, whose build the
-/// tests reuse); skipped with a message where clippy is not installed.
+/// tests reuse); when clippy is not installed, an error under `CI=true` and a notice otherwise.
 fn check_lints(env: &[(String, String)]) -> Result<()> {
     let installed = cargo(&[]).args(["clippy", "--version"]).stdout(Stdio::null()).stderr(Stdio::null()).status();
     if !installed.is_ok_and(|s| s.success()) {
-        println!("xtask: clippy is not installed (rustup component add clippy): lints not checked");
-        return Ok(());
+        return tool_missing("clippy is not installed (rustup component add clippy): lints not checked");
     }
     let status =
         cargo(env).args(["clippy", "--release", "--workspace", "--all-targets", "--", "-D", "warnings"]).status();
