@@ -1,8 +1,8 @@
 //! Tunable parameters: set between steps, they take effect from that communication point
 //! on, with the state continuous and every derived constant computed again; what would
 //! change the state layout or the equations stays fixed. Through the packaged FMU's C ABI
-//! (a change continues exactly like a run restored from the state there and given the new
-//! value; refused changes change nothing) and through `Simulation` (a change continues
+//! (a change made on a live instance continues exactly like a fresh instance restored from
+//! the state bytes there and given the new value; refused changes change nothing) and through `Simulation` (a change continues
 //! like a fresh simulation started from the state there with the new value).
 
 mod common;
@@ -68,27 +68,29 @@ fn at_70_ms() -> Inst {
     inst
 }
 
+/// The change made on a live instance (one that has stepped to 70 ms and was never
+/// restored) against a fresh instance restored from the live one's state bytes there and
+/// given the same value before its first step: two different paths to the same run.
 #[test]
-fn a_change_continues_like_a_run_restored_there_and_given_the_new_value() {
-    let start = at_70_ms();
-    let bytes = start.serialized();
+fn a_change_on_a_live_instance_continues_like_a_fresh_one_restored_there_and_given_the_value() {
+    let bytes = at_70_ms().serialized();
+    let nominal: Vec<f64> = states().iter().map(|v| v.nominal.unwrap_or(0.0)).collect();
     for (name, value) in CHANGES {
-        let tuned = Inst::new();
-        tuned.restore(&bytes);
-        let before = state_bits(&tuned);
-        assert_eq!(tuned.set(name, value), OK, "{name}: {:?}", tuned.last());
-        let nominal: Vec<f64> = states().iter().map(|v| v.nominal.unwrap_or(0.0)).collect();
+        let live = at_70_ms();
+        assert_eq!(live.serialized(), bytes, "{name}: the run to 70 ms is deterministic");
+        let before = state_bits(&live);
+        assert_eq!(live.set(name, value), OK, "{name}: {:?}", live.last());
         assert!(
-            continuous(&floats(&state_bits(&tuned)), &floats(&before), &nominal, 1e-6),
+            continuous(&floats(&state_bits(&live)), &floats(&before), &nominal, 1e-6),
             "{name}: the state is continuous"
         );
-        let with_it = tuned.serialized();
-        let trajectory = run(&tuned, 0.07, 300);
+        let with_it = live.serialized();
+        let trajectory = run(&live, 0.07, 300);
 
-        let restored = Inst::new();
-        restored.restore(&bytes);
-        assert_eq!(restored.set(name, value), OK);
-        assert_eq!(run(&restored, 0.07, 300), trajectory, "{name}: the same trajectory, bit for bit");
+        let fresh = Inst::new();
+        fresh.restore(&bytes);
+        assert_eq!(fresh.set(name, value), OK);
+        assert_eq!(run(&fresh, 0.07, 300), trajectory, "{name}: the same trajectory, bit for bit");
 
         let untouched = Inst::new();
         untouched.restore(&bytes);
