@@ -21,6 +21,19 @@ import model_exchange  # noqa: E402
 NX = 76  # continuous states the model description declares
 FMU = os.environ.get("BPSV_FMU", os.path.join(REPO, "target", "fmu", "BrakePressureServoValve.fmu"))
 
+# The largest |p_brake(CVode) - p_brake(co-simulation)| over the 1 ms samples, as a fraction
+# of the co-simulation's range, measured (fmpy 0.3.32's CVode at the model description's
+# tolerance 1e-6): the bound is ten times it. The ramp's valve 2 is largest at 8 ms, where
+# the pressure has hardly moved from its equilibrium.
+MEASURED = {
+    ("20 mA step", 1): 6.5e-6,
+    ("20 mA step", 2): 3.4e-6,
+    ("40 mA step", 1): 2.9e-6,
+    ("40 mA step", 2): 1.6e-6,
+    ("40 mA ramp", 1): 2.3e-5,
+    ("40 mA ramp", 2): 2.6e-4,
+}
+
 
 @pytest.fixture(scope="module")
 def md():
@@ -35,13 +48,14 @@ def unzipped():
 @pytest.mark.parametrize("experiment", list(model_exchange.experiments()))
 @pytest.mark.parametrize("valve", [1, 2])
 def test_cvode_reproduces_the_co_simulation(experiment, valve):
-    """Within 0.5 % of the brake pressure's range at every 1 ms sample, both valves."""
+    """Within ten times the measured deviation (MEASURED) at every 1 ms sample, both valves."""
     inp, stop_time = model_exchange.experiments()[experiment]
     cs, _ = model_exchange.simulate(FMU, "CoSimulation", inp, stop_time, valve, ["p_brake"])
     me, cost = model_exchange.simulate(FMU, "ModelExchange", inp, stop_time, valve, ["p_brake"])
     deviation, at, samples = model_exchange.deviation(cs, me, "p_brake")
     assert samples == round(stop_time / 1e-3) + 1, "a sample at every millisecond"
-    assert deviation <= 5e-3, f"{experiment}, valve {valve}: {deviation:.2e} of range at {at} s"
+    bound = 10 * MEASURED[experiment, valve]
+    assert deviation <= bound, f"{experiment}, valve {valve}: {deviation:.2e} of range at {at} s (bound {bound:.1e})"
     assert np.ptp(cs["p_brake"]) > 4e6, "the experiment moves the pressure by MPa"
     assert cost["steps"] > 0 and cost["rhs"] > cost["steps"], cost
 
@@ -103,15 +117,18 @@ def test_unused_line_segments_are_inert_and_nominals_are_declared(md, unzipped):
 
 
 def test_directional_derivatives_of_the_derivatives_match_finite_differences(md, unzipped):
-    """The Jacobian an importer's Newton iteration asks for, column by column, against
-    central differences of fmi2GetDerivatives at states set with fmi2SetContinuousStates."""
+    """The Jacobian an importer's Newton iteration asks for, entry by entry, against central
+    differences of fmi2GetDerivatives at states set with fmi2SetContinuousStates: the same
+    entries zero, and every other one within a relative 4e-8 (measured worst 3.7e-9, median
+    7.8e-12, over the 75 nonzero entries at 20 mA) plus ten times the differences' round-off
+    (eps |der x| / h: what makes an entry "tiny"; at this point none is)."""
     fmu = instance(md, unzipped)
     states, derivatives = states_and_derivatives(md)
     fmu.setReal([md.modelVariables[0].valueReference], [0.02])
     x0 = read(fmu.getContinuousStates, NX)
     nominal = read(fmu.getNominalsOfContinuousStates, NX)
     unknowns = [d.valueReference for d in derivatives]
-    checked = 0
+    nonzero = 0
     for k in range(len(states)):
         column = np.array(fmu.getDirectionalDerivative(unknowns, [states[k].valueReference], [1.0]))
         h = 1e-6 * max(abs(x0[k]), nominal[k])
@@ -123,13 +140,14 @@ def test_directional_derivatives_of_the_derivatives_match_finite_differences(md,
             rates.append(read(fmu.getDerivatives, NX))
         write(fmu, x0)
         fd = (rates[0] - rates[1]) / (2 * h)
-        scale = np.abs(fd).max()
-        if scale == 0:
-            assert np.all(column == 0), f"column {states[k].name}: zero by differences, not by the FMU"
-            continue
-        assert np.abs(column - fd).max() <= 2e-3 * scale, f"column {states[k].name}"
-        checked += 1
-    assert checked >= 28, "every active state's column is checked"
+        round_off = np.finfo(float).eps * np.maximum(np.abs(rates[0]), np.abs(rates[1])) / h
+        name = states[k].name
+        assert np.array_equal(column == 0, fd == 0), f"column {name}: zeros differ from the differences'"
+        bound = 4e-8 * np.abs(fd) + 10 * round_off
+        i = np.argmax(np.abs(column - fd) - bound)
+        assert np.all(np.abs(column - fd) <= bound), f"d {derivatives[i].name} / d {name}: {column[i]} vs {fd[i]}"
+        nonzero += np.count_nonzero(fd)
+    assert nonzero >= 75, f"{nonzero} nonzero entries checked"
     fmu.terminate()
     fmu.freeInstance()
 
