@@ -215,10 +215,11 @@ def set_states(fmu, x):
 
 
 def jacobian_by_differences(fmu):
-    """d(der x)/dx by central differences of fmi3GetContinuousStateDerivatives."""
+    """d(der x)/dx by central differences of fmi3GetContinuousStateDerivatives, and each
+    entry's round-off (eps |der x| / h)."""
     x0 = vector(fmu.getContinuousStates)
     nominal = vector(fmu.getNominalsOfContinuousStates)
-    columns = []
+    columns, round_off = [], []
     for k in range(NX):
         h = 1e-6 * max(abs(x0[k]), nominal[k])
         rates = []
@@ -228,16 +229,35 @@ def jacobian_by_differences(fmu):
             set_states(fmu, x)
             rates.append(vector(fmu.getContinuousStateDerivatives))
         columns.append((rates[0] - rates[1]) / (2 * h))
+        round_off.append(np.finfo(float).eps * np.maximum(np.abs(rates[0]), np.abs(rates[1])) / h)
     set_states(fmu, x0)
-    return np.array(columns).T
+    return np.array(columns).T, np.array(round_off).T
 
 
 def test_directional_and_adjoint_derivatives_match_differences_and_each_other(md, unzipped):
+    """The Jacobian entry by entry, read as directional derivatives (seed e_k) and as adjoint
+    ones (seed e_i), against central differences; then random directions of the states'
+    scales. Measured at 20 mA: both readings bit for bit the same; the same entries zero;
+    the 72 nonzero entries within 3.2e-9 relative (median 1.5e-11) of the differences,
+    bound 4e-8 plus ten times the differences' round-off (what makes an entry tiny; none
+    is here); J w and J^T v against the matrix's products to round-off (1.3e-16 and 2.2e-16
+    of |J| |w| and |J^T| |v|, bound 2e-15); v^T (J w) against (J^T v)^T w 2.7e-16 of
+    |v| |J| |w|, bound 3e-15."""
     fmu = model(md, unzipped)
     states = [d.variable.derivative for d in md.derivatives]
     knowns = [s.valueReference for s in states]
     unknowns = [d.variable.valueReference for d in md.derivatives]
-    fd = jacobian_by_differences(fmu)
+    fd, round_off = jacobian_by_differences(fmu)
+    # The states are arrays: one seed over all of them per column or row.
+    unit = np.eye(NX)
+    jacobian = np.array([fmu.getDirectionalDerivative(unknowns, knowns, list(e), NX) for e in unit]).T
+    adjoint = np.array([fmu.getAdjointDerivative(unknowns, knowns, list(e), NX) for e in unit])
+    assert np.array_equal(adjoint, jacobian), "the same matrix read by columns and by rows"
+    assert np.array_equal(jacobian == 0, fd == 0), "the same entries zero as the differences'"
+    assert np.count_nonzero(fd) >= 72
+    bound = 4e-8 * np.abs(fd) + 10 * round_off
+    i, k = np.unravel_index(np.argmax(np.abs(jacobian - fd) - bound), fd.shape)
+    assert np.all(np.abs(jacobian - fd) <= bound), f"entry ({i}, {k}): {jacobian[i, k]} vs {fd[i, k]}"
     rng = np.random.default_rng(16)
     nominal = vector(fmu.getNominalsOfContinuousStates)
     for _ in range(4):
@@ -245,11 +265,10 @@ def test_directional_and_adjoint_derivatives_match_differences_and_each_other(md
         v = rng.standard_normal(NX)
         jw = np.array(fmu.getDirectionalDerivative(unknowns, knowns, list(w), NX))
         jtv = np.array(fmu.getAdjointDerivative(unknowns, knowns, list(v), NX))
-        assert np.abs(jw - fd @ w).max() <= 2e-3 * np.abs(fd @ w).max(), "J w against differences"
-        reference = fd.T @ v
-        assert np.abs(jtv - reference).max() <= 2e-3 * np.abs(reference).max(), "J^T v against differences"
-        scale = np.abs(v) @ np.abs(fd) @ np.abs(w)
-        assert abs(v @ jw - jtv @ w) <= 1e-12 * scale, "v^T (J w) = (J^T v)^T w"
+        assert np.all(np.abs(jw - jacobian @ w) <= 2e-15 * (np.abs(jacobian) @ np.abs(w))), "J w"
+        assert np.all(np.abs(jtv - jacobian.T @ v) <= 2e-15 * (np.abs(jacobian.T) @ np.abs(v))), "J^T v"
+        scale = np.abs(v) @ np.abs(jacobian) @ np.abs(w)
+        assert abs(v @ jw - jtv @ w) <= 3e-15 * scale, "v^T (J w) = (J^T v)^T w"
     fmu.terminate()
     fmu.freeInstance()
 
@@ -270,6 +289,9 @@ def test_output_sensitivities_to_the_inputs_match_differences(md, unzipped):
         values.append(np.array(fmu.getFloat64(outputs)))
     fd = (values[0] - values[1]) / (2e-6 * p0)
     assert np.abs(fd).max() > 0, "an output feeds through from the supply pressure"
-    assert np.abs(d - fd).max() <= 1e-3 * np.abs(fd).max()
+    # Entry by entry: the same zeros, the others within 5e-10 relative (measured 4.3e-11).
+    assert np.array_equal(d == 0, fd == 0)
+    nonzero = fd != 0
+    assert np.all(np.abs(d - fd)[nonzero] <= 5e-10 * np.abs(fd[nonzero])), (d, fd)
     fmu.terminate()
     fmu.freeInstance()
