@@ -180,7 +180,8 @@ fn simulation_settles_in_the_equilibrium() {
     let x = v.equilibrium(&inputs(0.04, 15e6)).unwrap();
     let target = v.outputs(&x, &inputs(0.04, 15e6)).p_brake;
     let last = *pb.last().unwrap();
-    assert!((last - target).abs() < 1e-4 * target, "after 1.3 s at 40 mA: {last} Pa, equilibrium {target} Pa");
+    // Measured 2.3e-10 of the equilibrium pressure.
+    assert!((last - target).abs() < 3e-9 * target, "after 1.3 s at 40 mA: {last} Pa, equilibrium {target} Pa");
 }
 
 /// The valve plus one state: the integral of the net oil flow into the circuit.
@@ -214,9 +215,10 @@ fn oil_volume_balance_closes_over_a_40_ma_step() {
     solver.advance(&WithVolumeIntegral(frozen), &mut t, &mut x, 0.5).unwrap();
     let stored = v.stored_volume(&x[..n]) - stored0;
     let net_in = x[n];
-    // The brake took about 4 cm³; the balance closes to the integration tolerance.
+    // The brake took about 4 cm³; the balance closes to the integration tolerance
+    // (measured 6.6e-12 of the volume stored, at rtol 1e-9).
     assert!(stored > 3e-6, "stored {stored}");
-    assert!((net_in - stored).abs() < 1e-6 * stored, "net inflow {net_in} m3, stored {stored} m3");
+    assert!((net_in - stored).abs() < 7e-11 * stored, "net inflow {net_in} m3, stored {stored} m3");
 }
 
 #[test]
@@ -226,7 +228,8 @@ fn tolerances_1e6_and_1e9_agree() {
         let (_, a, _) = run(with_rtol(1e-6), t_end, 1e-3, current);
         let (_, b, _) = run(with_rtol(1e-9), t_end, 1e-3, current);
         let (worst, range) = (max_difference(&a, &b), range(&b));
-        assert!(worst < 1e-3 * range, "rtol 1e-6 vs 1e-9: {worst} Pa of {range} Pa");
+        // Measured 4.5e-7 (step) and 7.1e-7 (ramp) of the range.
+        assert!(worst < 7e-6 * range, "rtol 1e-6 vs 1e-9: {worst} Pa of {range} Pa");
     }
 }
 
@@ -359,7 +362,10 @@ fn tsbpsv_step_settles_without_oscillation_and_the_prototype_overshoots_more() {
         let last = *pb.last().unwrap();
         let (i_peak, peak) =
             pb.iter().cloned().enumerate().fold((0, f64::MIN), |a, (i, p)| if p > a.1 { (i, p) } else { a });
-        // After the peak: at most the one undershoot of a well-damped response.
+        // After the peak: at most the one undershoot of a well-damped response. Measured
+        // for the TSBPSV: the undershoot 5.2 % of the final value, the rebound after it
+        // 0.42 %; the threshold (1 %, what counts as ringing) is below ten times that, so
+        // the rebound is held to 2.4 times what it is.
         let wiggles = oscillations(&pb[i_peak..], 0.01 * last);
         ((peak - last) / last, wiggles)
     };
