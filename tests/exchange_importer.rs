@@ -23,7 +23,7 @@ use harness::*;
 /// The lumped states (in FMI 2.0 and 3.0 alike scalars), as the knowns of a directional
 /// derivative, with a seed of 1 each.
 fn lumped_states() -> (Vec<u32>, Vec<f64>) {
-    let vrs: Vec<u32> = f3::STATES.iter().filter(|s| !s.name.contains('[')).map(|s| s.vr).collect();
+    let vrs: Vec<u32> = f3::states().iter().filter(|s| s.size == 1).map(|s| s.vr).collect();
     let seed = vec![1.0; vrs.len()];
     (vrs, seed)
 }
@@ -76,10 +76,10 @@ fn fmi3_values_not_finite_at_the_importers_state_are_discarded() {
         let x = far_out(&x);
         assert_eq!(f3::f::fmi3SetContinuousStates(c, x.as_ptr(), n), f3::OK);
         let mut q = 0.0;
-        assert_eq!(f3::f::fmi3GetFloat64(c, &f3::vr::Q_BRAKE, 1, &mut q, 1), f3::DISCARD);
+        assert_eq!(f3::f::fmi3GetFloat64(c, &f3::vr::Q_BRAKE(), 1, &mut q, 1), f3::DISCARD);
         let discarded = inst.messages(f3::DISCARD);
         assert!(discarded.last().is_some_and(|m| m.starts_with("fmi3GetFloat64: ") && m.contains("not finite")));
-        let (unknown, (knowns, seed)) = (f3::vr::Q_BRAKE, lumped_states());
+        let (unknown, (knowns, seed)) = (f3::vr::Q_BRAKE(), lumped_states());
         let (k, mut d, mut adjoint) = (knowns.len(), 0.0, vec![0.0; knowns.len()]);
         let status =
             f3::f::fmi3GetDirectionalDerivative(c, &unknown, 1, knowns.as_ptr(), k, seed.as_ptr(), k, &mut d, 1);
@@ -160,7 +160,7 @@ fn fmi3_an_input_jump_across_an_event_is_reported_as_new_state_values() {
     };
     let event = |value: f64| unsafe {
         assert_eq!(f3::f::fmi3EnterEventMode(c), f3::OK);
-        assert_eq!(f3::f::fmi3SetFloat64(c, &f3::vr::CURRENT, 1, &value, 1), f3::OK);
+        assert_eq!(f3::f::fmi3SetFloat64(c, &f3::vr::CURRENT(), 1, &value, 1), f3::OK);
     };
     event(0.0);
     assert!(!values_changed(), "the start value again");

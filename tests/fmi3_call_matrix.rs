@@ -26,18 +26,18 @@ fn probes() -> Vec<(&'static str, Probe)> {
         ("fmi3Reset", |i| unsafe { f::fmi3Reset(i.c) }),
         ("fmi3GetFloat64", |i| {
             let mut v = [0.0; 18];
-            let refs = [vr::P_BRAKE, vr::BRAKE_LINE_P_0];
+            let refs = [vr::P_BRAKE(), vr::BRAKE_LINE_P_0()];
             unsafe { f::fmi3GetFloat64(i.c, refs.as_ptr(), 2, v.as_mut_ptr(), 18) }
         }),
-        ("fmi3SetFloat64", |i| unsafe { f::fmi3SetFloat64(i.c, &vr::CURRENT, 1, &0.01, 1) }),
+        ("fmi3SetFloat64", |i| unsafe { f::fmi3SetFloat64(i.c, &vr::CURRENT(), 1, &0.01, 1) }),
         ("fmi3GetInt32", |i| {
             let mut v = 0;
-            unsafe { f::fmi3GetInt32(i.c, &vr::SOLVER_MAX_STEPS, 1, &mut v, 1) }
+            unsafe { f::fmi3GetInt32(i.c, &vr::SOLVER_MAX_STEPS(), 1, &mut v, 1) }
         }),
-        ("fmi3SetInt32", |i| unsafe { f::fmi3SetInt32(i.c, &vr::SOLVER_MAX_STEPS, 1, &400_000, 1) }),
+        ("fmi3SetInt32", |i| unsafe { f::fmi3SetInt32(i.c, &vr::SOLVER_MAX_STEPS(), 1, &400_000, 1) }),
         ("fmi3GetInt64", |i| {
             let mut v = 0;
-            unsafe { f::fmi3GetInt64(i.c, &vr::VALVE, 1, &mut v, 1) }
+            unsafe { f::fmi3GetInt64(i.c, &vr::VALVE(), 1, &mut v, 1) }
         }),
         ("fmi3GetFMUState", |i| {
             let mut s = null_mut();
@@ -47,11 +47,13 @@ fn probes() -> Vec<(&'static str, Probe)> {
         }),
         ("fmi3GetDirectionalDerivative", |i| {
             let mut out = 0.0;
-            unsafe { f::fmi3GetDirectionalDerivative(i.c, &vr::DER_SPOOL_X, 1, &vr::SPOOL_V, 1, &1.0, 1, &mut out, 1) }
+            unsafe {
+                f::fmi3GetDirectionalDerivative(i.c, &vr::DER_SPOOL_X(), 1, &vr::SPOOL_V(), 1, &1.0, 1, &mut out, 1)
+            }
         }),
         ("fmi3GetAdjointDerivative", |i| {
             let mut out = 0.0;
-            unsafe { f::fmi3GetAdjointDerivative(i.c, &vr::DER_SPOOL_X, 1, &vr::SPOOL_V, 1, &1.0, 1, &mut out, 1) }
+            unsafe { f::fmi3GetAdjointDerivative(i.c, &vr::DER_SPOOL_X(), 1, &vr::SPOOL_V(), 1, &1.0, 1, &mut out, 1) }
         }),
         ("fmi3EnterContinuousTimeMode", |i| unsafe { f::fmi3EnterContinuousTimeMode(i.c) }),
         ("fmi3CompletedIntegratorStep", |i| {
@@ -60,19 +62,19 @@ fn probes() -> Vec<(&'static str, Probe)> {
         }),
         ("fmi3SetTime", |i| unsafe { f::fmi3SetTime(i.c, 0.0) }),
         ("fmi3SetContinuousStates", |i| {
-            let x = vec![0.0; STATES.len()];
+            let x = vec![0.0; n_states()];
             unsafe { f::fmi3SetContinuousStates(i.c, x.as_ptr(), x.len()) }
         }),
         ("fmi3GetContinuousStateDerivatives", |i| {
-            let mut dx = vec![0.0; STATES.len()];
+            let mut dx = vec![0.0; n_states()];
             unsafe { f::fmi3GetContinuousStateDerivatives(i.c, dx.as_mut_ptr(), dx.len()) }
         }),
         ("fmi3GetContinuousStates", |i| {
-            let mut x = vec![0.0; STATES.len()];
+            let mut x = vec![0.0; n_states()];
             unsafe { f::fmi3GetContinuousStates(i.c, x.as_mut_ptr(), x.len()) }
         }),
         ("fmi3GetNominalsOfContinuousStates", |i| {
-            let mut x = vec![0.0; STATES.len()];
+            let mut x = vec![0.0; n_states()];
             unsafe { f::fmi3GetNominalsOfContinuousStates(i.c, x.as_mut_ptr(), x.len()) }
         }),
         ("fmi3GetEventIndicators", |i| unsafe { f::fmi3GetEventIndicators(i.c, null_mut(), 0) }),
@@ -86,7 +88,7 @@ fn probes() -> Vec<(&'static str, Probe)> {
         }),
         ("fmi3GetOutputDerivatives", |i| {
             let mut v = 0.0;
-            unsafe { f::fmi3GetOutputDerivatives(i.c, &vr::P_BRAKE, 1, &1, &mut v, 1) }
+            unsafe { f::fmi3GetOutputDerivatives(i.c, &vr::P_BRAKE(), 1, &1, &mut v, 1) }
         }),
         ("fmi3DoStep", |i| {
             let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
@@ -98,15 +100,15 @@ fn probes() -> Vec<(&'static str, Probe)> {
         ("fmi3EvaluateDiscreteStates", |i| unsafe { f::fmi3EvaluateDiscreteStates(i.c) }),
         ("fmi3GetNumberOfVariableDependencies", |i| {
             let mut n = 0;
-            unsafe { f::fmi3GetNumberOfVariableDependencies(i.c, vr::P_BRAKE, &mut n) }
+            unsafe { f::fmi3GetNumberOfVariableDependencies(i.c, vr::P_BRAKE(), &mut n) }
         }),
         ("fmi3GetFloat32 (no such variable)", |i| {
             let mut v = 0.0f32;
-            unsafe { f::fmi3GetFloat32(i.c, &vr::P_BRAKE, 1, &mut v, 1) }
+            unsafe { f::fmi3GetFloat32(i.c, &vr::P_BRAKE(), 1, &mut v, 1) }
         }),
         ("fmi3GetClock (no clocks)", |i| {
             let mut v = false;
-            unsafe { f::fmi3GetClock(i.c, &vr::P_BRAKE, 1, &mut v) }
+            unsafe { f::fmi3GetClock(i.c, &vr::P_BRAKE(), 1, &mut v) }
         }),
     ]
 }
@@ -182,7 +184,7 @@ fn instantiation_refuses_a_wrong_token_event_mode_and_scheduled_execution() {
     unsafe {
         let c = f::fmi3InstantiateModelExchange(name.as_ptr(), c"{wrong}".as_ptr(), null(), false, false, env, None);
         assert!(c.is_null());
-        let token = std::ffi::CString::new(GUID).unwrap();
+        let token = std::ffi::CString::new(guid()).unwrap();
         let c = f::fmi3InstantiateCoSimulation(
             name.as_ptr(),
             token.as_ptr(),
@@ -213,4 +215,17 @@ fn instantiation_refuses_a_wrong_token_event_mode_and_scheduled_execution() {
         assert!(c.is_null());
         assert_eq!(std::ffi::CStr::from_ptr(f::fmi3GetVersion()).to_str(), Ok("3.0"));
     }
+}
+
+/// The tests' view of the FMU is the packaged one: the binary's count of continuous states
+/// is the model description's (76 values, 10 of them lumped scalars), and an instance with
+/// the model description's instantiation token is accepted.
+#[test]
+fn the_packaged_binary_and_model_description_agree() {
+    assert_eq!(n_states(), 76);
+    assert_eq!(states().iter().filter(|s| s.size == 1).count(), 10, "{:?}", states());
+    let inst = Inst::at(At::ContinuousTimeMode, true);
+    let mut n = 0usize;
+    assert_eq!(unsafe { f::fmi3GetNumberOfContinuousStates(inst.c, &mut n) }, OK);
+    assert_eq!(n, n_states());
 }

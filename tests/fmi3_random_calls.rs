@@ -52,20 +52,21 @@ fn call(inst: &Inst, rng: &mut Rng) -> (&'static str, u32, Option<At>) {
                 ("fmi3DoStep", s, next)
             }
             8 => {
-                let refs = [vr::CURRENT, vr::P_SUPPLY, vr::F_LOAD, vr::P_BRAKE, 9999][rng.below(5)];
+                let refs = [vr::CURRENT(), vr::P_SUPPLY(), vr::F_LOAD(), vr::P_BRAKE(), 9999][rng.below(5)];
                 let good = [0.04 * rng.unit(), 15e6, 100.0][rng.below(3)];
                 let value = odd(rng, good);
                 ("fmi3SetFloat64", f::fmi3SetFloat64(c, &refs, 1, &value, 1), None)
             }
             9 => {
                 let mut v = [0.0; 17];
-                let (r, n) = [(vr::P_BRAKE, 1), (vr::BRAKE_LINE_P_0, 17), (vr::BRAKE_LINE_P_0 + 1, 1), (vr_time(), 1)]
-                    [rng.below(4)];
+                let (r, n) =
+                    [(vr::P_BRAKE(), 1), (vr::BRAKE_LINE_P_0(), 17), (vr::BRAKE_LINE_P_0() + 1, 1), (vr_time(), 1)]
+                        [rng.below(4)];
                 let s = f::fmi3GetFloat64(c, &r, 1, v.as_mut_ptr(), n);
                 if s == OK {
                     assert!(v[..n].iter().all(|x| x.is_finite()), "finite values");
                 }
-                let s = if r == vr::BRAKE_LINE_P_0 + 1 { expect_error(s, "an array element inside") } else { s };
+                let s = if r == vr::BRAKE_LINE_P_0() + 1 { expect_error(s, "an array element inside") } else { s };
                 ("fmi3GetFloat64", s, None)
             }
             10 => {
@@ -96,7 +97,7 @@ fn call(inst: &Inst, rng: &mut Rng) -> (&'static str, u32, Option<At>) {
                 ("fmi3GetFMUState", s, None)
             }
             11 => {
-                let mut x = vec![0.0; STATES.len()];
+                let mut x = vec![0.0; n_states()];
                 let s = f::fmi3GetContinuousStates(c, x.as_mut_ptr(), x.len());
                 if s == OK && rng.below(2) == 0 {
                     let k = rng.below(x.len());
@@ -109,13 +110,13 @@ fn call(inst: &Inst, rng: &mut Rng) -> (&'static str, u32, Option<At>) {
             12 => {
                 let mut out = [0.0; 2];
                 let seed = [odd(rng, 1.0)];
-                let unknowns = [vr::DER_SPOOL_X, vr::P_BRAKE];
+                let unknowns = [vr::DER_SPOOL_X(), vr::P_BRAKE()];
                 let s = if rng.below(2) == 0 {
                     f::fmi3GetDirectionalDerivative(
                         c,
                         unknowns.as_ptr(),
                         2,
-                        &vr::CURRENT,
+                        &vr::CURRENT(),
                         1,
                         seed.as_ptr(),
                         1,
@@ -128,7 +129,7 @@ fn call(inst: &Inst, rng: &mut Rng) -> (&'static str, u32, Option<At>) {
                         c,
                         unknowns.as_ptr(),
                         2,
-                        &vr::CURRENT,
+                        &vr::CURRENT(),
                         1,
                         v.as_ptr(),
                         2,

@@ -36,13 +36,13 @@ fn restore(inst: &Inst, bytes: &[u8]) -> u32 {
 /// `n` steps of 1 ms at 40 mA from the instance's time; p_brake after each.
 fn steps(inst: &Inst, n: usize) -> Vec<f64> {
     let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
-    unsafe { assert_eq!(f::fmi3SetFloat64(inst.c, &vr::CURRENT, 1, &0.04, 1), OK) };
+    unsafe { assert_eq!(f::fmi3SetFloat64(inst.c, &vr::CURRENT(), 1, &0.04, 1), OK) };
     (0..n)
         .map(|_| unsafe {
             let t = inst.time();
             assert_eq!(f::fmi3DoStep(inst.c, t, 1e-3, true, &mut event, &mut terminate, &mut early, &mut last), OK);
             let mut p = 0.0;
-            assert_eq!(f::fmi3GetFloat64(inst.c, &vr::P_BRAKE, 1, &mut p, 1), OK);
+            assert_eq!(f::fmi3GetFloat64(inst.c, &vr::P_BRAKE(), 1, &mut p, 1), OK);
             p
         })
         .collect()
@@ -94,7 +94,7 @@ fn a_valid_frame_around_a_payload_not_marked_fmi3_is_refused() {
     let inst = Inst::at(At::StepMode, false);
     let mut bytes = serialized(&inst);
     // The payload starts after magic (8), version (4), GUID length (4), GUID, payload length (8).
-    let mark = 8 + 4 + 4 + GUID.len() + 8;
+    let mark = 8 + 4 + 4 + guid().len() + 8;
     assert_eq!(&bytes[mark..mark + 4], b"FMI3");
     bytes[mark..mark + 4].copy_from_slice(b"FMI2");
     let body = bytes.len() - 4;

@@ -204,7 +204,7 @@ fn fmi3_stepped() -> f3::Inst {
     let inst = f3::Inst::at(f3::At::StepMode, false);
     let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
     unsafe {
-        assert_eq!(f3::f::fmi3SetFloat64(inst.c, &f3::vr::CURRENT, 1, &0.04, 1), f3::OK);
+        assert_eq!(f3::f::fmi3SetFloat64(inst.c, &f3::vr::CURRENT(), 1, &0.04, 1), f3::OK);
         let status = f3::f::fmi3DoStep(inst.c, 0.0, 0.1, true, &mut event, &mut terminate, &mut early, &mut last);
         assert_eq!(status, f3::OK);
     }
