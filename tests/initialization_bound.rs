@@ -5,8 +5,9 @@
 //! naming the inputs, what did not converge and the residual.
 //!
 //! The budget is counted in work (Newton iterations, integrator steps), not in time, so the
-//! outcome is the same on every machine; the wall times are printed (`-- --nocapture`), and
-//! only a generous bound (0.5 s, the best of three runs, release builds) is asserted.
+//! outcome is the same on every machine; the wall times are printed (`-- --nocapture`) and
+//! not asserted: what they cost in time is a benchmark (`cargo xtask bench`, the section
+//! "Initialization" of validation/BENCHMARKS.md, against 0.5 s).
 
 mod common;
 #[macro_use]
@@ -114,9 +115,6 @@ fn the_slowest_initializations_found_by_the_fuzzer_stay_within_the_work_budget()
             }
         }
         assert_eq!(result.is_ok(), found, "{settings}: {:?}", result.err());
-        if cfg!(not(debug_assertions)) {
-            assert!(best < Duration::from_millis(500), "{settings}: initialization took {best:?}");
-        }
     }
 }
 

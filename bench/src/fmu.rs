@@ -5,6 +5,7 @@ pub mod abi;
 pub mod allocations;
 pub mod allocator;
 pub mod c_abi;
+pub mod initialization;
 pub mod port;
 pub mod problem;
 pub mod throughput;

@@ -102,7 +102,9 @@ def test_slope_of_the_segment_ahead():
     assert inp.slope(2.0 - 1e-15, table)[0] == 0.0  # a corner reached with round-off
 
 
-def test_ramp_interpolated_agrees_with_the_exact_solution_and_costs_less(fmu):
+def test_ramp_interpolated_agrees_with_the_exact_solution(fmu):
+    """The errors are asserted; the times in doStep are printed (`-s`), not asserted: a wall
+    clock is a benchmark's (README's table), not a test's."""
     exact = exact_ramp()
     span = np.ptp(exact)
     best = {}
@@ -122,7 +124,6 @@ def test_ramp_interpolated_agrees_with_the_exact_solution_and_costs_less(fmu):
           f"held {err_h:.3g} Pa, {1e3 * time_h:.1f} ms in doStep, {1e3 * wall_h:.0f} ms in all (range {span:.4g} Pa)")
     assert err_i < 1e-5 * span
     assert err_h > 20 * err_i
-    assert time_h > 2 * time_i
 
 
 def test_steps_unchanged(fmu):

@@ -16,14 +16,17 @@
 //! - a time split of the 40 mA step with 3000 doSteps of 1 ms: per-call costs of the
 //!   right-hand side and of the sparse factorizations and solves, timed in loops on states
 //!   of the trajectory, times the run's counts, and the FMI layer as the C ABI run's wall
-//!   time minus the in-process run's.
+//!   time minus the in-process run's;
+//! - the wall time of the slowest initializations the fuzzer found (in process), which
+//!   `tests/initialization_bound.rs` bounds in work, not in time.
 //!
 //! The sections' headings are unnumbered; `cargo xtask bench` orders and numbers them.
 //! `--times PATH` writes section 1's best wall times ("key seconds") and errors ("err_key
 //! Pa") for `bench/scipy_bench.py`.
 //!
 //! `fmu_bench SO_PATH --profile` runs only the 40 mA step with 3000 doSteps of 1 ms, for
-//! `valgrind --tool=callgrind`; `fmu_bench SO_PATH --port` prints only the brake port's section.
+//! `valgrind --tool=callgrind`; `fmu_bench SO_PATH --port` prints only the brake port's section,
+//! `--initialization` only the initialization's.
 //!
 //! The sections and their parts are the modules of `bpsv_bench::fmu`.
 
@@ -32,7 +35,7 @@ use std::time::Duration;
 use bpsv_bench::fmu::abi::{Api, Inst};
 use bpsv_bench::fmu::allocator::Counting;
 use bpsv_bench::fmu::problem::Problem;
-use bpsv_bench::fmu::{allocations, c_abi, port, throughput, time_split};
+use bpsv_bench::fmu::{allocations, c_abi, initialization, port, throughput, time_split};
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
@@ -53,6 +56,10 @@ fn main() {
         println!("p_brake {}", Problem::Step(3000).run(&inst));
         return;
     }
+    if args.iter().any(|a| a == "--initialization") {
+        initialization::initialization_section();
+        return;
+    }
     if args.iter().any(|a| a == "--port") {
         // The brake port's section alone.
         port::port_section(api, quick);
@@ -63,5 +70,6 @@ fn main() {
     throughput::throughput_section(api, quick, budget, step_1ms);
     port::port_section(api, quick);
     time_split::time_split(api, quick);
+    initialization::initialization_section();
     eprintln!("fmu_bench: done");
 }
