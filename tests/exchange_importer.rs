@@ -1,5 +1,5 @@
 //! What Model Exchange tells the importer's solver, through the packaged FMU's C ABI (FMI
-//! 2.0) and the library's fmi3 exports (FMI 3.0):
+//! 2.0) and the packaged FMI 3.0 FMU's (tests/fmi3_common):
 //!
 //! - at a state the importer set where the model's values are not finite (every state a
 //!   hundred orders of magnitude beyond the equilibrium: Q_brake is NaN), fmi2GetReal and

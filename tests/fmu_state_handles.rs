@@ -1,5 +1,5 @@
 //! FMU-state handles passed back wrongly, through the packaged FMU's C ABI (FMI 2.0) and the
-//! library's fmi3 exports (FMI 3.0): the calls fmusim 0.0.39 makes (`fmi2FreeFMUstate(c,
+//! packaged FMI 3.0 FMU's (tests/fmi3_common): the calls fmusim 0.0.39 makes (`fmi2FreeFMUstate(c,
 //! state)`, `fmi3FreeFMUState(c, state)`: the state where its address belongs), pointers
 //! that are neither a state nor its address, a state freed twice, a state of another
 //! instance, a state after fmi2Reset / fmi3Reset and after its instance was freed.

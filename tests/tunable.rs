@@ -2,8 +2,9 @@
 //! on, with the state continuous and every derived constant computed again; what would
 //! change the state layout or the equations stays fixed. Through the packaged FMU's C ABI
 //! (a change made on a live instance continues exactly like a fresh instance restored from
-//! the state bytes there and given the new value; refused changes change nothing) and through `Simulation` (a change continues
-//! like a fresh simulation started from the state there with the new value).
+//! the state bytes there and given the new value; refused changes change nothing) and
+//! through `Simulation` (a change continues like a fresh simulation started from the state
+//! there with the new value).
 
 mod common;
 #[macro_use]

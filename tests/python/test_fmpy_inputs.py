@@ -1,8 +1,8 @@
 """Input interpolation in fmpy (validation/fmpy_inputs.py): fmpy 0.3.32's own
 set_input_derivatives fails for this FMU's three real inputs; the helper sets them, follows
 the 40 mA ramp as the integrator-exact solution does (a master loop setting the exact
-slope, at rtol 1e-9) far better than fmpy's held-input staircase, spends far less time in
-doStep, and changes nothing where the inputs are constant between jumps.
+slope, at rtol 1e-9) far better than fmpy's held-input staircase (the time spent in doStep
+is printed, not asserted), and changes nothing where the inputs are constant between jumps.
 """
 
 import os
