@@ -195,8 +195,18 @@ fn scaled(m: &DMatrix<f64>, rows: &[f64], columns: &[f64]) -> DMatrix<f64> {
     DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)] * columns[j] / rows[i])
 }
 
-fn relative_frobenius(a: &DMatrix<f64>, reference: &DMatrix<f64>) -> f64 {
-    (a - reference).norm() / reference.norm()
+/// The first entry of `a` that differs from the finite-difference `reference` by more than
+/// 4e-8 of itself plus 1e-28 of the matrix's largest entry, or is zero where the reference
+/// is not (or the other way round). Measured over every configuration of these tests: the
+/// zeros the same, 3.5e-9 the worst relative difference of the entries above 1e-9 of the
+/// largest, 8.9e-30 of the largest the worst absolute difference of the others.
+fn worst_entry(a: &DMatrix<f64>, reference: &DMatrix<f64>) -> Option<String> {
+    let big = reference.amax();
+    (0..a.nrows()).flat_map(|i| (0..a.ncols()).map(move |j| (i, j))).find_map(|(i, j)| {
+        let (x, r) = (a[(i, j)], reference[(i, j)]);
+        let wrong = (x == 0.0) != (r == 0.0) || (x - r).abs() > 4e-8 * r.abs() + 1e-28 * big;
+        wrong.then(|| format!("entry ({i}, {j}): {x:e} against {r:e} (largest {big:e})"))
+    })
 }
 
 /// The linearisation through the FMU, in the model's state order (active states only).
@@ -279,16 +289,13 @@ fn check_linearisation(current: f64, segments: (i32, i32), power_stage: i32) -> 
     let (a, b, c, d) = reference(&valve, &x, &u);
     let (nu, ny) = (nominal_inputs(), nominal_outputs());
     let errors = [
-        ("A", relative_frobenius(&scaled(&lin.a, &nominal, &nominal), &scaled(&a, &nominal, &nominal))),
-        ("B", relative_frobenius(&scaled(&lin.b, &nominal, &nu), &scaled(&b, &nominal, &nu))),
-        ("C", relative_frobenius(&scaled(&lin.c, &ny, &nominal), &scaled(&c, &ny, &nominal))),
-        ("D", relative_frobenius(&scaled(&lin.d, &ny, &nu), &scaled(&d, &ny, &nu))),
+        ("A", worst_entry(&scaled(&lin.a, &nominal, &nominal), &scaled(&a, &nominal, &nominal))),
+        ("B", worst_entry(&scaled(&lin.b, &nominal, &nu), &scaled(&b, &nominal, &nu))),
+        ("C", worst_entry(&scaled(&lin.c, &ny, &nominal), &scaled(&c, &ny, &nominal))),
+        ("D", worst_entry(&scaled(&lin.d, &ny, &nu), &scaled(&d, &ny, &nu))),
     ];
     for (name, e) in errors {
-        assert!(
-            e <= 1e-5,
-            "{name} at {current} A, segments {segments:?}, valve {power_stage}: relative Frobenius error {e:.2e}"
-        );
+        assert!(e.is_none(), "{name} at {current} A, segments {segments:?}, valve {power_stage}: {}", e.unwrap());
     }
     // Stability: every eigenvalue of A (scaled: a similarity transform) in the left half plane.
     let eigenvalues = scaled(&lin.a, &nominal, &nominal).complex_eigenvalues();
