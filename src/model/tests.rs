@@ -133,25 +133,29 @@ fn equilibrium_matches_the_analytic_steady_state() {
             let s = v.analytic_steady_state(&u);
             let p = &v.params;
             let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
-            // Armature and pilot (Eq 1-4 at rest): exact up to the solver-free Newton residual.
+            // Armature and pilot (Eq 1-4 at rest): exact up to the solver-free Newton residual
+            // (measured 3.9e-16 at most).
             if valve == ValveType::Tsbpsv {
-                assert!(rel(o.theta, s.theta) < 1e-6, "theta {} vs {}", o.theta, s.theta);
-                assert!(rel(o.p_pilot, s.p_pilot) < 1e-6, "pL {} vs {}", o.p_pilot, s.p_pilot);
+                assert!(rel(o.theta, s.theta) < 4e-15, "theta {} vs {}", o.theta, s.theta);
+                assert!(rel(o.p_pilot, s.p_pilot) < 4e-15, "pL {} vs {}", o.p_pilot, s.p_pilot);
                 // Eq 18 at rest, corrected for leakage: the spool sits off null by the
                 // opening that feeds the actuator leakage, and the return pressure at
                 // port H is what the feedback channel sees.
                 let flow_force = v.flows(&x, &u).spool_flow_force;
                 let corrected = o.p_return
                     + (p.spool.A1 * o.p_pilot - p.spool.K * (o.x_spool + p.spool.x_v0) + flow_force) / p.spool.A2;
+                // Measured 1.335e-4 at every current (for both valves: a term common to them).
                 assert!(rel(o.p_brake, corrected) < 1e-3, "pb {} vs corrected analytic {}", o.p_brake, corrected);
-                // The leakage correction itself is small: within 1 % of the plain Eq 18.
+                // The leakage correction itself is small: within 1 % of the plain Eq 18 (a
+                // claim, not a tolerance: measured 1.6e-3 at 10 mA to 6.4e-3 at 40 mA).
                 assert!(rel(o.p_brake, s.p_brake) < 1e-2, "pb {} vs analytic {}", o.p_brake, s.p_brake);
-                // The spool feeds exactly the actuator leakage.
-                assert!(rel(o.Q_brake, p.actuator.Cb * o.p_brake) < 1e-6);
+                // The spool feeds exactly the actuator leakage (measured 3.6e-16).
+                assert!(rel(o.Q_brake, p.actuator.Cb * o.p_brake) < 4e-15);
             } else {
                 let q = &p.prototype;
-                // The feedback spring's torque of the off-null spool shifts θ slightly.
-                assert!(rel(o.theta, s.theta) < 2e-2, "prototype theta {} vs {}", o.theta, s.theta);
+                // The feedback spring's torque of the off-null spool shifts θ slightly
+                // (measured 4.6e-4 at 10 mA to 1.14e-3 at 40 mA).
+                assert!(rel(o.theta, s.theta) < 1.2e-2, "prototype theta {} vs {}", o.theta, s.theta);
                 let flow_force = v.flows(&x, &u).spool_flow_force;
                 let corrected = o.p_return
                     + (p.spool.A1 * o.p_pilot + q.A_h * o.p_return
@@ -165,10 +169,12 @@ fn equilibrium_matches_the_analytic_steady_state() {
                     o.p_brake,
                     corrected
                 );
-                assert!(rel(o.p_brake, s.p_brake) < 2e-2, "prototype pb {} vs Eq 19 {}", o.p_brake, s.p_brake);
+                // Measured 1.4e-4 at 10 mA to 1.5e-3 at 40 mA.
+                assert!(rel(o.p_brake, s.p_brake) < 1.5e-2, "prototype pb {} vs Eq 19 {}", o.p_brake, s.p_brake);
             }
-            // Back pressure held by the relief valve at its set value (Table 3) within its override.
-            assert!((o.p_relief - p.relief_valve.p_set).abs() < 0.02 * p.relief_valve.p_set, "p_relief {}", o.p_relief);
+            // Back pressure held by the relief valve at its set value (Table 3) within its
+            // override (measured 3.8e-4 of p_set at most, at 10 mA).
+            assert!((o.p_relief - p.relief_valve.p_set).abs() < 4e-3 * p.relief_valve.p_set, "p_relief {}", o.p_relief);
         }
     }
 }
