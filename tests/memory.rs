@@ -278,8 +278,13 @@ fn valgrind_finds_no_leak_and_no_invalid_access() {
             std::env::var("CI").as_deref() != Ok("true"),
             "valgrind is not installed and CI=true: the leak check cannot run (apt-get install -y valgrind)"
         );
-        eprintln!("NOT RUN: valgrind is not installed (apt-get install valgrind); the leak check did not run");
-        println!("NOT RUN: valgrind is not installed (apt-get install valgrind); the leak check did not run");
+        // Written to stderr itself, not through eprintln!, which the test harness captures:
+        // the notice shows in a passing run.
+        use std::io::Write;
+        let _ = writeln!(
+            std::io::stderr(),
+            "NOT RUN: valgrind is not installed (apt-get install valgrind); the leak check did not run"
+        );
         return;
     };
     let cycles = std::env::var("BPSV_CYCLES").unwrap_or_else(|_| "1000".into());
