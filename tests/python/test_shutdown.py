@@ -9,6 +9,7 @@ pythonfmu FMUs of test_cosim.py, not from this library; these tests keep it so.
 """
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -78,6 +79,9 @@ def test_valgrind_finds_no_error_in_the_valve_fmu_library():
     assert r.returncode == 0 and r.stdout.strip().endswith("done"), f"exit status {r.returncode}:\n{r.stderr[-4000:]}"
     assert "ERROR SUMMARY" in r.stderr, r.stderr[-2000:]
     # A frame of an error's stack (where it happened, where the block was freed or allocated)
-    # in the FMU's library is a line naming it; valgrind names no library otherwise.
-    lines = [line for line in r.stderr.splitlines() if "BrakePressureServoValve.so" in line]
-    assert lines == [], r.stderr[-8000:]
+    # in the FMU's library names the library (without debug information), a function of the
+    # crate (with it: the binary has it) or an exported fmi2/fmi3 function; valgrind prints
+    # frames only for errors (and leaks, which are not asked for here).
+    ours = re.compile(r"BrakePressureServoValve\.so|brake_pressure_servo_valve|\bfmi[23][A-Z]\w*")
+    lines = [line for line in r.stderr.splitlines() if ours.search(line) and "Command:" not in line]
+    assert lines == [], "\n".join(lines[:40]) + "\n" + r.stderr[-6000:]
