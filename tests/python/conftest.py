@@ -3,8 +3,8 @@
 After all tests had passed, one full run in a fresh clone aborted during interpreter
 shutdown with glibc's "corrupted double-linked list" (1 of 4 full runs). The cause is
 outside this project, in pythonfmu 0.7.0's C++ export library, which every pythonfmu FMU
-embeds (cosim/Wheel.py and the anti-skid controller, loaded by test_cosim.py and
-test_port.py): at exit, its destructor `onLibraryUnload` calls `finalizePythonInterpreter`,
+embeds (cosim/Wheel.py, AircraftBrake.py and AntiSkid.py, loaded by test_cosim.py,
+test_port.py and others): at exit, its destructor `onLibraryUnload` calls `finalizePythonInterpreter`,
 which assigns to the namespace-scope `std::shared_ptr<PyState> pyState` after that
 object's own static destructor has already run and freed its control block, and so reads
 and decrements a counter in freed (possibly reused) heap memory. valgrind shows it with
