@@ -4,8 +4,8 @@ After all tests had passed, one full run in a fresh clone aborted during interpr
 shutdown with glibc's "corrupted double-linked list" (1 of 4 full runs). The cause is
 outside this project, in pythonfmu 0.7.0's C++ export library, which every pythonfmu FMU
 embeds (cosim/Wheel.py, AircraftBrake.py and AntiSkid.py, loaded by test_cosim.py,
-test_port.py and others): at exit, its destructor `onLibraryUnload` calls `finalizePythonInterpreter`,
-which assigns to the namespace-scope `std::shared_ptr<PyState> pyState` after that
+test_port.py and others): at exit, its destructor `onLibraryUnload` calls
+`finalizePythonInterpreter`, which assigns to the namespace-scope `std::shared_ptr<PyState> pyState` after that
 object's own static destructor has already run and freed its control block, and so reads
 and decrements a counter in freed (possibly reused) heap memory. valgrind shows it with
 the valve FMU and Wheel.fmu in one process ("Invalid read of size 4 at
@@ -15,7 +15,7 @@ FMU alone adds no memcheck error to the interpreter's own (TESTING.md, "The shut
 abort", gives the commands and outputs; test_shutdown.py keeps the valve FMU's exit clean).
 
 So the session ends with the test result without running the exit handlers, and a crash
-in pythonfmu's at shutdown cannot turn a passed run into a failed one, nor a failed run
+in pythonfmu's library at shutdown cannot turn a passed run into a failed one, nor a failed run
 into a passed one.
 """
 
