@@ -359,7 +359,8 @@ fn directional_derivatives_follow_the_model_structure() {
             let lo = inst.get(name);
             assert_eq!(inst.set("p_supply", p), OK);
             let fd = (hi - lo) / (2.0 * dp);
-            assert!(d[i] != 0.0 && (d[i] - fd).abs() <= 1e-4 * fd.abs(), "d {name}/d p_supply = {} vs {fd}", d[i]);
+            // Measured 1.1e-8 (Q_brake) and 4.8e-9 (Q_supply) of the difference quotient.
+            assert!(d[i] != 0.0 && (d[i] - fd).abs() <= 1.1e-7 * fd.abs(), "d {name}/d p_supply = {} vs {fd}", d[i]);
         }
     }
     let mut d = 0.0;
