@@ -55,24 +55,27 @@ def metrics(r: dict, run: Run, v_stop: float) -> dict:
                 locked_fraction=float(np.mean(r["slip"][: j + 1] > LOCKED_SLIP)))
 
 
-def compiled_input(run: Run, valve_items: dict, h: float, v_stop: float) -> dict:
+def compiled_input(run: Run, valve_items: dict, h: float, v_stop: float, coupling: str = "rig") -> dict:
     """The compiled rollout's input for `run`: master.run's arguments as run_one gives them,
     and what the metrics need (the mass, the wheel model's g, the runway's peak friction)."""
     return dict(compiled_rollout.run_input(
         h=h, t_end=run.t_max, v0=run.speed, surface=SURFACES[run.runway], valve=valve_items[run.valve],
         valve_parameters=run.valve_parameters, wheel_parameters={"m": run.mass}, antiskid_gains=run.antiskid_gains,
-        v_stop=v_stop), key=run.key, metrics=dict(mass=run.mass, g=G, mu_peak=peak_friction(run.runway)))
+        v_stop=v_stop, coupling=coupling), key=run.key,
+        metrics=dict(mass=run.mass, g=G, mu_peak=peak_friction(run.runway)))
 
 
 def run_compiled(run: Run, valve_fmu: str, brake_fmu: str, valve_items: dict, h: float, v_stop: float,
-                 binary: str) -> dict:
-    """The row of run_one from the compiled rollout `binary` (this process's, started on
-    first use) on the .fmu files valve_fmu and brake_fmu (MainGearBrake.fmu)."""
+                 binary: str, coupling: str = "rig") -> dict:
+    """The row of run_one(brake="fmu") from the compiled rollout `binary` (this process's,
+    started on first use) on the .fmu files valve_fmu and brake_fmu (MainGearBrake.fmu); a
+    port run's time_brake is the brake's time (its time_wheel 0, as run_one's)."""
     row = dict(key=run.key, valve=run.valve, runway=run.runway, speed=run.speed, mass=run.mass,
                gains=run.gains, sample=run.sample, **run.valve_parameters)
     t0 = time.perf_counter()
     try:
-        out = compiled_rollout.rollouts(binary, valve_fmu, brake_fmu).run(compiled_input(run, valve_items, h, v_stop))
+        runs = compiled_rollout.rollouts(binary, valve_fmu, brake_fmu)
+        out = runs.run(compiled_input(run, valve_items, h, v_stop, coupling))
         row.update({m: out.get(m, float("nan")) for m in METRICS}, status=out["status"])
         valve_s, wheel_s = out["time_valve"], out["time_wheel"]
     except Exception as e:  # the process could not start or died: the run's failure
@@ -80,6 +83,8 @@ def run_compiled(run: Run, valve_fmu: str, brake_fmu: str, valve_items: dict, h:
         valve_s = wheel_s = 0.0
     wall = time.perf_counter() - t0
     row.update(time_valve=valve_s, time_wheel=wheel_s, time_master=wall - valve_s - wheel_s)
+    if coupling != "rig":  # the compiled brake carries the wheel: its time is the brake's
+        row.update(time_wheel=0.0, time_brake=wheel_s)
     return row
 
 

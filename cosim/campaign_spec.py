@@ -53,8 +53,8 @@ BRAKES = ("fmu", "python")
 DEFAULT_BRAKE = "fmu"
 COMPILED_BRAKE_FMU = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "target", "fmu",
                                   "MainGearBrake.fmu")
-# compiled: the closed loop of master.py compiled (rollout/, brake-rollout), rig coupling with
-# the compiled brake only; python: master.py's loop. The default is compiled where it can run.
+# compiled: the closed loop of master.py compiled (rollout/, brake-rollout), with the compiled
+# brake only (rig or port); python: master.py's loop. The default is compiled where it can run.
 # Both give the same numbers bit for bit (tests/python/test_rollout.py), so the fingerprint
 # leaves the key out: a campaign may be resumed with either.
 ROLLOUTS = ("compiled", "python")
@@ -206,7 +206,7 @@ def load_spec(path: str, valve_fmu: str, brake_fmu: str = COMPILED_BRAKE_FMU) ->
     if coupling not in COUPLINGS:
         raise SpecError(f"unknown coupling {coupling!r}; known: {list(COUPLINGS)}")
     brake = _brake(raw, brake_fmu)
-    rollout = _rollout(raw, brake, coupling)
+    rollout = _rollout(raw, brake)
     default_mass = TRANSPORT_MASS if coupling == "port" else wheel_default("m")
     masses = _positive_list(raw, "masses", "kg") if "masses" in raw else [default_mass]
     samples, seed = _integer(raw, "samples", 1), _integer(raw, "seed", 0)
@@ -233,20 +233,17 @@ def _brake(raw: dict[str, Any], brake_fmu: str) -> str:
     return brake
 
 
-def default_rollout(brake: str, coupling: str) -> str:
-    """compiled for the compiled brake in rig coupling, else python."""
-    return "compiled" if brake == "fmu" and coupling == "rig" else "python"
+def default_rollout(brake: str) -> str:
+    """compiled for the compiled brake, else python."""
+    return "compiled" if brake == "fmu" else "python"
 
 
-def _rollout(raw: dict[str, Any], brake: str, coupling: str) -> str:
-    rollout = raw.get("rollout", default_rollout(brake, coupling))
+def _rollout(raw: dict[str, Any], brake: str) -> str:
+    rollout = raw.get("rollout", default_rollout(brake))
     if rollout not in ROLLOUTS:
         raise SpecError(f"unknown rollout {rollout!r}; known: {list(ROLLOUTS)}")
     if rollout == "compiled" and brake != "fmu":
         raise SpecError('rollout = "compiled" runs the compiled brake only: give brake = "fmu", or rollout = "python"')
-    if rollout == "compiled" and coupling != "rig":
-        raise SpecError('rollout = "compiled" runs the rig coupling only (the port is not compiled yet): '
-                        'give rollout = "python"')
     return rollout
 
 

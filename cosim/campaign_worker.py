@@ -125,7 +125,7 @@ def run_task(run: dict, fmus: dict[str, str], valve_items: dict, h: float, v_sto
         files = {role: shipped_file(fmus[role], "bin" if role in BINARIES else "fmus")
                  for role in ("valve", "brake", "rollout")}
         return code.run_compiled(spec.Run(**run), files["valve"], files["brake"], valve_items, h, v_stop,
-                                 files["rollout"])
+                                 files["rollout"], coupling)
     paths = {role: fmu_dir(sha) for role, sha in fmus.items() if role not in BINARIES}
     return code.run_one(spec.Run(**run), paths["valve"], paths["wheel"], valve_items, h, v_stop, coupling=coupling,
                         brake_fmu=paths.get("brake"), brake=brake)

@@ -1,6 +1,7 @@
 """The compiled rollout (crate rollout/, binary brake-rollout) from Python: the closed loop of
-cosim/master.py's run(brake="fmu") in rig coupling, the same calls to the same FMUs with the
-same anti-skid law, without Python in the loop. master.py stays the readable reference;
+cosim/master.py's run(brake="fmu"), in rig coupling (CompiledWheel, master.Rollout) or
+through the port (brake_port.CompiledBrake, PortRollout), the same calls to the same FMUs
+with the same anti-skid law, without Python in the loop. master.py stays the readable reference;
 tests/python/test_rollout.py holds the two to the same numbers.
 
 A Rollouts object is one running brake-rollout process with the valve FMU and the compiled
@@ -19,6 +20,7 @@ import sys
 import threading
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import brake_port  # noqa: E402
 import master  # noqa: E402
 from campaign_spec import SURFACES, peak_friction, wheel_default  # noqa: E402
 
@@ -32,25 +34,39 @@ class RolloutError(RuntimeError):
     """The brake-rollout process cannot be started or ended without answering."""
 
 
-def brake_parameters() -> dict[str, float]:
-    """What CompiledWheel sets on MainGearBrake.fmu after instantiation: rig coupling, one
-    piston, Wheel.py's parameter values under the compiled names (master.WHEEL_TO_BRAKE)."""
-    return {"coupling": 1, "pistons.n": 1,
-            **{name: wheel_default(wheel) for wheel, name in master.WHEEL_TO_BRAKE.items()}}
+# CompiledBrake's names (port coupling): Wheel.py's that are not the brake's, AircraftBrake.py's
+PORT_NAMES = {**{w: b for w, b in master.WHEEL_TO_BRAKE.items() if w not in master.AIRCRAFT_TO_BRAKE},
+              **master.AIRCRAFT_TO_BRAKE}
+
+
+def brake_parameters(coupling: str = "rig") -> dict[str, float]:
+    """What master.py sets on MainGearBrake.fmu after instantiation: in rig coupling
+    CompiledWheel's (one piston, Wheel.py's parameter values under the compiled names,
+    master.WHEEL_TO_BRAKE), through the port CompiledBrake's (Wheel.py's values of the
+    wheel with brake_port.TRANSPORT_WHEEL on top; the brake's its start values)."""
+    if coupling == "rig":
+        return {"coupling": 1, "pistons.n": 1,
+                **{name: wheel_default(wheel) for wheel, name in master.WHEEL_TO_BRAKE.items()}}
+    wheel = {w: wheel_default(w) for w in master.WHEEL_TO_BRAKE if w not in master.AIRCRAFT_TO_BRAKE}
+    values = {**wheel, **brake_port.TRANSPORT_WHEEL}
+    return {"coupling": 2, **{PORT_NAMES[n]: float(v) for n, v in values.items() if n not in master.WHEEL_NUMERICS}}
 
 
 def run_input(h: float = 1e-3, t_end: float = 5.0, v0: float = 70.0, surface: int = 1, valve: int = 1,
               antiskid: bool = True, p_supply: float | None = None, fixed_current: float | None = None,
               valve_parameters: dict | None = None, wheel_parameters: dict | None = None,
-              antiskid_gains: dict | None = None, v_stop: float = 0.0, record_every: int = 1) -> dict:
-    """The JSON object of one run, from master.run's arguments (wheel_parameters by Wheel.py's
-    names, as master.run takes them; its numerics, h_max, dropped as CompiledWheel drops them)."""
-    wheel = {master.WHEEL_TO_BRAKE[n]: float(v) for n, v in (wheel_parameters or {}).items()
-             if n not in master.WHEEL_NUMERICS}
-    return dict(h=h, t_end=t_end, v0=v0, surface=surface, valve=valve, antiskid=antiskid, p_supply=p_supply,
+              antiskid_gains: dict | None = None, v_stop: float = 0.0, record_every: int = 1,
+              coupling: str = "rig") -> dict:
+    """The JSON object of one run, from master.run's arguments (load = coupling;
+    wheel_parameters by Wheel.py's names, or through the port also AircraftBrake.py's, as
+    master.run takes them; the numerics h_max and p0 dropped as master.py drops them)."""
+    names = master.WHEEL_TO_BRAKE if coupling == "rig" else PORT_NAMES
+    wheel = {names[n]: float(v) for n, v in (wheel_parameters or {}).items() if n not in master.WHEEL_NUMERICS}
+    return dict(h=h, t_end=t_end, v0=v0, surface=surface, valve=valve, coupling=coupling, antiskid=antiskid,
+                p_supply=p_supply,
                 fixed_current=fixed_current, record_every=record_every,
                 valve_parameters={n: float(v) for n, v in (valve_parameters or {}).items()},
-                brake_parameters=brake_parameters(), wheel_parameters=wheel,
+                brake_parameters=brake_parameters(coupling), wheel_parameters=wheel,
                 antiskid_gains={n: float(v) for n, v in (antiskid_gains or {}).items()}, v_stop=v_stop)
 
 

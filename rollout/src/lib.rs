@@ -7,4 +7,5 @@
 pub mod antiskid;
 pub mod fmu;
 pub mod metrics;
+pub mod port;
 pub mod rollout;

@@ -1,13 +1,17 @@
-//! One closed-loop landing, exactly as `cosim/master.py`'s `run(brake="fmu")` and `Rollout`
-//! make it (rig coupling): the same calls to the two FMUs in the same order with the same
-//! values, the same anti-skid law, Gauss-Seidel with the brake first. Then the campaign's
-//! row (`cosim/campaign_run.py`'s `metrics`) from the recorded signals.
+//! One closed-loop landing, exactly as `cosim/master.py`'s `run(brake="fmu")` makes it: the
+//! same calls to the two FMUs in the same order with the same values, the same anti-skid
+//! law. Then the campaign's row (`cosim/campaign_run.py`'s `metrics`) from the recorded
+//! signals.
 //!
-//! Per step k (t = k·h): the law's current from the brake's slip, wheel deceleration and
-//! aircraft speed at t; the valve's `p_brake`, `y_piston`, `v_piston` into the brake, its
-//! step to t + h; its `F_reaction` into the valve's `F_load` with `F_reaction_dot` as that
-//! input's first derivative, and the current; the valve's step. The loop ends after t_end or
-//! at the first sample at which the aircraft speed is at or below `v_stop`.
+//! Rig coupling (`master.Rollout`), per step k (t = k·h), Gauss-Seidel with the brake first:
+//! the law's current from the brake's slip, wheel deceleration and aircraft speed at t; the
+//! valve's `p_brake`, `y_piston`, `v_piston` into the brake, its step to t + h; its
+//! `F_reaction` into the valve's `F_load` with `F_reaction_dot` as that input's first
+//! derivative, and the current; the valve's step. Port coupling (`brake_port.PortRollout`
+//! with `CompiledBrake`, the module [`crate::port`]), Jacobi: the valve's wave
+//! `brake_port.c` into the brake, its step; the brake's `brake_port.p`, `brake_port.q` at t
+//! and the current into the valve, its step. The loop ends after t_end or at the first
+//! sample at which the aircraft speed is at or below `v_stop`.
 
 use std::collections::BTreeMap;
 use std::time::Instant;
@@ -46,6 +50,17 @@ pub fn column(name: &str) -> usize {
     names.enumerate().find(|(_, n)| *n == name).map(|(k, _)| k).expect("a recorded signal")
 }
 
+/// How the valve and the brake are coupled (the brake's `coupling`, set by the caller).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(rename_all = "lowercase")]
+pub enum Coupling {
+    /// The valve's rig piston is the brake's: `F_load` from the brake.
+    #[default]
+    Rig,
+    /// The valve's hydraulic brake port: the wave `brake_port.c` against `p`, `q`.
+    Port,
+}
+
 fn yes() -> bool {
     true
 }
@@ -68,6 +83,8 @@ pub struct Run {
     pub surface: i32,
     /// The valve's `valve` (its `ValveType` item).
     pub valve: i32,
+    #[serde(default)]
+    pub coupling: Coupling,
     #[serde(default = "yes")]
     pub antiskid: bool,
     #[serde(default)]
@@ -85,10 +102,12 @@ pub struct Run {
     #[serde(default)]
     pub valve_parameters: BTreeMap<String, f64>,
     /// Set on the brake right after instantiation (`CompiledWheel`: `coupling`, `pistons.n`
-    /// and Wheel.py's values under the compiled names).
+    /// and Wheel.py's values under the compiled names; `CompiledBrake`: `coupling`, the
+    /// wheel's values).
     #[serde(default)]
     pub brake_parameters: BTreeMap<String, f64>,
-    /// Set in the brake's initialization mode after `aircraft.v0` and `runway`.
+    /// Set in the brake's initialization mode after `aircraft.v0` and `runway` (port: with
+    /// them, after `brake_port.Zc`, in one call).
     #[serde(default)]
     pub wheel_parameters: BTreeMap<String, f64>,
     #[serde(default)]
@@ -113,6 +132,9 @@ pub struct Outcome {
 
 /// The valve, then the brake, instantiated, initialised and run (`master.run`).
 pub fn run(valve_fmu: &Fmu, brake_fmu: &Fmu, run: &Run) -> Result<Outcome, String> {
+    if run.coupling == Coupling::Port {
+        return crate::port::run(valve_fmu, brake_fmu, run);
+    }
     let mut valve = valve_fmu.instantiate("valve")?;
     let mut brake = brake_fmu.instantiate("wheel")?;
     brake.set_values(run.brake_parameters.iter().map(|(n, v)| (n.as_str(), *v)))?;
@@ -182,6 +204,16 @@ impl Refs {
     }
 }
 
+/// A sample: time, current, the first four (valve or brake) outputs, the brake's 15.
+pub fn sample(t: f64, i_cmd: f64, first: [f64; 4], brake: &[f64; BRAKE_OUTPUTS.len()]) -> [f64; COLUMNS] {
+    let mut sample = [0.0; COLUMNS];
+    sample[0] = t;
+    sample[1] = i_cmd;
+    sample[2..6].copy_from_slice(&first);
+    sample[6..].copy_from_slice(brake);
+    sample
+}
+
 /// `Rollout.run`: the coupled steps, every `record_every`-th sample recorded.
 fn rollout(valve: &mut Instance, brake: &mut Instance, law: &mut AntiSkidLaw, run: &Run) -> Result<Outcome, String> {
     let refs = Refs::new(valve.fmu, brake.fmu)?;
@@ -198,12 +230,7 @@ fn rollout(valve: &mut Instance, brake: &mut Instance, law: &mut AntiSkidLaw, ru
             i_cmd = i;
         }
         if k % run.record_every == 0 {
-            let mut sample = [0.0; COLUMNS];
-            sample[0] = t;
-            sample[1] = i_cmd;
-            sample[2..2 + vo.len()].copy_from_slice(&vo);
-            sample[2 + vo.len()..].copy_from_slice(&bo);
-            out.samples.push(sample);
+            out.samples.push(sample(t, i_cmd, vo, &bo));
         }
         if k == n || bo[v] <= run.v_stop {
             break;

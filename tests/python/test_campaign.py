@@ -256,17 +256,16 @@ def test_compiled_brake_campaign(tmp_path, client, wheel):
 
 
 def test_rollout_key(tmp_path):
-    """rollout: compiled by default for the compiled brake in rig coupling, python otherwise;
-    compiled refused in one line with the pythonfmu wheel or through the port; the key leaves
-    the fingerprint alone (both rollouts give the same numbers)."""
+    """rollout: compiled by default for the compiled brake (rig and port), python otherwise;
+    compiled refused in one line with the pythonfmu wheel; the key leaves the fingerprint
+    alone (both rollouts give the same numbers)."""
     fmu = SMALL.replace('"python"', '"fmu"')
     spec = {name: load_spec(write_spec(tmp_path, text), master.VALVE_FMU, master.VALVE_FMU) for name, text in (
         ("default", fmu), ("python", fmu + 'rollout = "python"\n'), ("wheel", SMALL),
         ("port", fmu + 'coupling = "port"\n'))}
-    assert [spec[n].rollout for n in spec] == ["compiled", "python", "python", "python"]
+    assert [spec[n].rollout for n in spec] == ["compiled", "python", "python", "compiled"]
     assert spec["default"].fingerprint() == spec["python"].fingerprint()
     for text, message in ((SMALL + 'rollout = "compiled"\n', 'runs the compiled brake only: give brake = "fmu"'),
-                          (fmu + 'coupling = "port"\nrollout = "compiled"\n', "runs the rig coupling only"),
                           (fmu + 'rollout = "rust"\n', r"unknown rollout 'rust'; known: \['compiled', 'python'\]")):
         with pytest.raises(SpecError, match=message) as e:
             load_spec(write_spec(tmp_path, text), master.VALVE_FMU, master.VALVE_FMU)
@@ -291,6 +290,51 @@ def test_compiled_rollout_campaign_equals_the_python_rollout(tmp_path, client, w
     assert (python["status"] == "ok").all()
     assert np.array_equal(rows[list(METRICS)].to_numpy(), python[list(METRICS)].to_numpy(), equal_nan=True)
     assert (rows["time_valve"] > 0).all() and (rows["time_wheel"] > 0).all() and (rows["time_master"] > 0).all()
+
+
+def test_compiled_brake_port_campaign(tmp_path, client, wheel):
+    """brake = "fmu" with coupling = "port": the campaign ships MainGearBrake.fmu to the
+    workers, which run it through the valve's port as brake and wheel in one
+    (brake_port.CompiledBrake; in the compiled rollout, bit for bit master.py's loop), against
+    the same run with the pythonfmu pair
+    (AircraftBrake.fmu + Wheel.fmu) one after the other: a dry stop from 15 m/s, the
+    transport wheel's 16 t. Measured: stop distance 14.925 m against the pair's 14.932 m
+    (-5.0e-4: the Jacobi coupling of the pair's brake and wheel, validation/COSIMULATION.md);
+    bound 5e-3."""
+    import brake_port
+
+    if not os.path.isfile(COMPILED_BRAKE_FMU):
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"{COMPILED_BRAKE_FMU} is missing: `cargo xtask fmu` builds it")
+        pytest.skip(f"{COMPILED_BRAKE_FMU} is missing: `cargo xtask fmu` builds it")
+    text = PORT_SPEC
+    fmu = load_spec(write_spec(tmp_path, text.replace('"python"', '"fmu"'), "fmu.toml"), master.VALVE_FMU)
+    out = str(tmp_path / "fmu.parquet")
+    counts = campaign.run_campaign(fmu, out, client, master.VALVE_FMU, wheel, brake_fmu=COMPILED_BRAKE_FMU)
+    row = pd.read_parquet(out).iloc[0]
+    assert counts["ok"] == 1 and row["status"] == "ok", row["status"]
+    assert row["mass"] == 16000.0 and row["time_brake"] > 0.0
+    python = load_spec(write_spec(tmp_path, text, "python.toml"), master.VALVE_FMU)
+    pair = run_one(python.runs()[0], master.VALVE_FMU, wheel, python.valve_items, python.h, python.v_stop,
+                   coupling="port", brake_fmu=brake_port.build_brake(str(tmp_path)), brake="python")
+    assert pair["status"] == "ok", pair["status"]
+    assert abs(row["stop_distance"] / pair["stop_distance"] - 1.0) < 5e-3, (row["stop_distance"], pair)
+    # the campaign ran the compiled rollout (the default): master.py's loop gives the same row
+    assert fmu.rollout == "compiled"
+    loop = run_one(fmu.runs()[0], master.VALVE_FMU, wheel, fmu.valve_items, fmu.h, fmu.v_stop, coupling="port",
+                   brake_fmu=COMPILED_BRAKE_FMU, brake="fmu")
+    assert [loop[m] for m in METRICS] == [row[m] for m in METRICS]
+
+
+PORT_SPEC = """
+brake = "python"
+coupling = "port"
+valves = ["TSBPSV"]
+runways = ["dry"]
+speeds = [15.0]
+samples = 1
+seed = 11
+"""
 
 
 def test_fmu_discard_is_recorded(tmp_path, wheel):

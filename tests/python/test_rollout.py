@@ -1,9 +1,9 @@
 """The compiled rollout (rollout/, brake-rollout) against the reference, cosim/master.py with
 the compiled brake: the anti-skid law gives the same currents as antiskid_law.py on the same
-inputs; the closed loop on dry and wet gives every signal of master.run(brake="fmu") bit for
-bit (measured: equal, no tolerance); runs in one process do not see each other; a Discard is
-a row with the FMU's message and the process goes on. Short stops (20-25 m/s) keep it to a
-few seconds."""
+inputs; the closed loop on dry and wet, in rig coupling and through the port, gives every
+signal of master.run(brake="fmu") bit for bit (measured: equal, no tolerance); runs in one
+process do not see each other; a Discard is a row with the FMU's message and the process
+goes on. Short stops (15-25 m/s) keep it to a few seconds."""
 import os
 import sys
 
@@ -59,15 +59,25 @@ def test_law_gives_the_python_currents():
         assert 0 < python.count(0.0) < n - 2000 and len(set(python)) > 1000
 
 
-@pytest.mark.parametrize("surface, v0", [(1, 20.0), (2, 25.0)])
-def test_closed_loop_equals_master_bit_for_bit(rollouts, surface, v0):
-    ref = master.run(h=1e-3, t_end=6.0, v0=v0, surface=surface, brake="fmu", v_stop=0.1)
-    run = compiled_rollout.run_input(h=1e-3, t_end=6.0, v0=v0, surface=surface, v_stop=0.1)
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory):
+    return master.build_wheel(str(tmp_path_factory.mktemp("wheel")))
+
+
+@pytest.mark.parametrize("coupling, surface, v0", [("rig", 1, 20.0), ("rig", 2, 25.0), ("port", 1, 15.0),
+                                                   ("port", 2, 20.0)])
+def test_closed_loop_equals_master_bit_for_bit(rollouts, wheel, coupling, surface, v0):
+    """Rig (CompiledWheel) and port (brake_port.CompiledBrake, the 16 t transport wheel)."""
+    mass = {"m": 16000.0} if coupling == "port" else None
+    ref = master.run(h=1e-3, t_end=6.0, v0=v0, surface=surface, brake="fmu", v_stop=0.1, load=coupling,
+                     wheel_fmu=wheel, wheel_parameters=mass)
+    run = compiled_rollout.run_input(h=1e-3, t_end=6.0, v0=v0, surface=surface, v_stop=0.1, coupling=coupling,
+                                     wheel_parameters=mass)
     row = rollouts.run({**run, "signals": True})
     assert row["status"] == "ok" and row["samples"] == len(ref["time"])
     assert ref["v"][-1] <= 0.1  # stopped
-    for name, values in ref.items():
-        assert np.array_equal(np.array(row["signals"][name]), values), name
+    for name, values in row["signals"].items():  # the port's extra columns are the rig's names' sources
+        assert np.array_equal(np.array(values), ref[name]), name
     if surface == 2:
         assert (ref["current"][ref["time"] > 0.3] == 0.0).any()  # the anti-skid released
 
