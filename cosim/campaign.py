@@ -7,7 +7,7 @@ Results go to RESULTS.parquet as runs finish; a rerun runs only what is missing.
 
 (`cargo xtask campaign ...` builds the valve FMU first and runs this with the project's venv.)
 The code and the FMUs travel to the cluster with the campaign (cosim/campaign_cluster.py),
-and with rollout = "compiled" (the default for the compiled brake in rig coupling) the
+and with rollout = "compiled" (the default for the compiled brake) the
 compiled rollout, target/release/brake-rollout (`cargo xtask fmu` builds it; this command
 runs `cargo build --release -p brake-rollout` when it is missing; --rollout-bin for another).
 --rerun-failed runs again the runs RESULTS.parquet holds as failed, and only those.
