@@ -277,8 +277,7 @@ def test_compiled_rollout_campaign_equals_the_python_rollout(tmp_path, client, w
     process per worker) against master.run(brake="fmu") one after another: every metric bit
     for bit (measured: equal), the time split in the rows."""
     for path in (BINARY, COMPILED_BRAKE_FMU):
-        if not os.path.isfile(path):
-            (pytest.fail if os.environ.get("CI") == "true" else pytest.skip)(f"{path} is missing: `cargo xtask fmu`")
+        assert os.path.isfile(path), f"{path} is missing: `cargo xtask fmu` builds it"
     spec = load_spec(write_spec(tmp_path, SMALL.replace('"python"', '"fmu"')), master.VALVE_FMU)
     assert spec.rollout == "compiled"
     out = str(tmp_path / "r.parquet")

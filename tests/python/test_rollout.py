@@ -18,10 +18,8 @@ from antiskid_law import AntiSkidLaw  # noqa: E402
 
 
 def _need(path: str) -> None:
-    if not os.path.isfile(path):
-        if os.environ.get("CI") == "true":
-            pytest.fail(f"{path} is missing: `cargo xtask fmu` builds it")
-        pytest.skip(f"{path} is missing: `cargo xtask fmu` builds it")
+    """A missing build is a failure that names the command (TESTING.md), never a skip."""
+    assert os.path.isfile(path), f"{path} is missing: `cargo xtask fmu` builds it"
 
 
 @pytest.fixture(scope="module")
