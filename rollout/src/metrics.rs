@@ -111,3 +111,20 @@ fn pairwise(a: &[f64]) -> f64 {
         pairwise(&a[..n2]) + pairwise(&a[n2..])
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::pairwise_sum;
+
+    #[test]
+    fn pairwise_sum_groups_as_numpy() {
+        // Below 8 elements a plain loop; 8 and more, eight partial sums: 1e16 + 1 is lost to
+        // rounding in a plain loop (ulp 2) but the ones summed in pairs survive. numpy 2.4's
+        // np.sum of this array is 6.0, a plain loop's 0.0.
+        let a = [1e16, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, -1e16];
+        assert_eq!(pairwise_sum(&a), 6.0);
+        assert_eq!(a.iter().fold(0.0, |s, x| s + x), 0.0);
+        assert_eq!(pairwise_sum(&a[..3]), 1e16);
+        assert_eq!(pairwise_sum(&[]), 0.0);
+    }
+}
