@@ -259,6 +259,38 @@ fn held_inputs_jumping_at_every_step_are_integrated_accurately_without_restarts(
     assert_eq!(stats.dense_fallbacks, 0, "{stats:?}");
 }
 
+/// The first 0.3 s of the ramp held over 0.1 ms steps (a jump of 2.7e-3 mA at each of
+/// the 3000 points): p_brake at each 1 ms point, and the simulation.
+fn run_held_ramp_fine(rtol: f64) -> (Vec<f64>, Simulation<Valve>) {
+    let mut sim = Simulation::<Valve>::new(with_rtol(rtol)).unwrap();
+    sim.initialize(0.0, inputs(0.0, 15e6)).unwrap();
+    let mut pb = vec![sim.outputs().p_brake];
+    for k in 1..=3000 {
+        let t1 = k as f64 * 1e-4;
+        sim.set_inputs(inputs(ramp40(t1 - 1e-4), 15e6), Inputs::ZERO);
+        sim.advance(t1).unwrap();
+        if k % 10 == 0 {
+            pb.push(sim.outputs().p_brake);
+        }
+    }
+    (pb, sim)
+}
+
+#[test]
+fn small_held_jumps_are_carried_at_the_step_size() {
+    let (a, sim) = run_held_ramp_fine(1e-6);
+    let (b, _) = run_held_ramp_fine(1e-10);
+    let worst = max_difference(&a, &b);
+    // Measured 0.075 Pa.
+    assert!(worst < 1.0, "rtol 1e-6 vs 1e-10: {worst} Pa");
+    // One step per communication step, on the same factors: measured 3002 steps and
+    // 5 LU (restarting each jump from the first step accepted after the previous one
+    // took 5999 steps and 4373 LU).
+    let stats = sim.stats();
+    assert!(stats.accepted_steps < 3150, "{stats:?}");
+    assert!(stats.lu_factorizations < 100, "{stats:?}");
+}
+
 #[test]
 fn communication_points_passed_by_a_step_report_its_dense_output_accurately() {
     // Constant inputs after the step, and the ramp with its slopes: the integrator

@@ -23,7 +23,8 @@
 //! Pa") for `bench/scipy_bench.py`.
 //!
 //! `fmu_bench SO_PATH --profile` runs only the 40 mA step with 3000 doSteps of 1 ms, for
-//! `valgrind --tool=callgrind`; `fmu_bench SO_PATH --port` prints only the brake port's section.
+//! `valgrind --tool=callgrind`; `fmu_bench SO_PATH --port` prints only the brake port's section;
+//! `fmu_bench SO_PATH --counters` only section 1's counters and errors (in-process, untimed).
 //!
 //! The sections and their parts are the modules of `bpsv_bench::fmu`.
 
@@ -51,6 +52,11 @@ fn main() {
         // One 40 mA step with 3000 doSteps of 1 ms, for `valgrind --tool=callgrind`.
         let inst = Inst::new(api, 4);
         println!("p_brake {}", Problem::Step(3000).run(&inst));
+        return;
+    }
+    if args.iter().any(|a| a == "--counters") {
+        // Section 1's problems in-process: counters and errors, no timing.
+        c_abi::counters_only();
         return;
     }
     if args.iter().any(|a| a == "--port") {

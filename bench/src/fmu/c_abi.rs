@@ -7,8 +7,14 @@ use super::abi::Api;
 use super::problem::{best_time, Problem};
 
 /// The problems of the section, in the table's order.
-const PROBLEMS: [Problem; 5] =
-    [Problem::Step(1), Problem::Step(3000), Problem::Step(30000), Problem::Ramp(true), Problem::Ramp(false)];
+pub const PROBLEMS: [Problem; 6] = [
+    Problem::Step(1),
+    Problem::Step(3000),
+    Problem::Step(30000),
+    Problem::Ramp(true, 4500),
+    Problem::Ramp(false, 4500),
+    Problem::Ramp(false, 45000),
+];
 
 /// What the section's table leaves for its closing sentence and the times file.
 struct Findings {
@@ -103,4 +109,29 @@ fn sig(x: f64, digits: usize) -> String {
 fn max_diff(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len());
     a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+}
+
+/// The section's problems in-process only (no timing): the integrator's counters, integrator
+/// steps per doStep and the p_brake error against the reference at rtol 1e-10, as
+/// deterministic figures for a machine too loaded to time on (`fmu_bench --counters`).
+pub fn counters_only() {
+    println!("| problem | steps (rejected) | steps per doStep | RHS | Jacobians | LU | Newton iterations | p_brake error [Pa] |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|");
+    for p in PROBLEMS {
+        let run = p.in_process(4, 1e-6, true);
+        let reference = p.in_process(4, 1e-10, true);
+        let s = run.stats;
+        println!(
+            "| {} | {} ({}) | {:.3} | {} | {} | {} | {} | {} |",
+            p.name(),
+            s.accepted_steps,
+            s.rejected_steps,
+            s.accepted_steps as f64 / p.steps() as f64,
+            s.rhs_evaluations,
+            s.jacobian_evaluations,
+            s.lu_factorizations,
+            s.newton_iterations,
+            sig(max_diff(&run.p_brake, &reference.p_brake), 3)
+        );
+    }
 }

@@ -15,10 +15,10 @@ use super::abi::{Api, Inst};
 pub enum Problem {
     /// 0 -> 40 mA at t = 0, to 3 s, in `n` equal doSteps.
     Step(usize),
-    /// 0 -> 40 mA over 1.5 s, hold 1.5 s, back over 1.5 s; 1 ms doSteps. `true`: the
-    /// current's slope is passed with fmi2SetRealInputDerivatives (the exact ramp);
+    /// 0 -> 40 mA over 1.5 s, hold 1.5 s, back over 1.5 s, in `n` equal doSteps. `true`:
+    /// the current's slope is passed with fmi2SetRealInputDerivatives (the exact ramp);
     /// `false`: the value at the start of each step is held (as fmpy does).
-    Ramp(bool),
+    Ramp(bool, usize),
 }
 
 impl Problem {
@@ -26,27 +26,31 @@ impl Problem {
         match self {
             Problem::Step(1) => "40 mA step, 1 doStep of 3 s".into(),
             Problem::Step(n) => format!("40 mA step, {n} doSteps of {} ms", 3000.0 / n as f64),
-            Problem::Ramp(true) => "40 mA ramp, 4500 doSteps of 1 ms, input slope set".into(),
-            Problem::Ramp(false) => "40 mA ramp, 4500 doSteps of 1 ms, input held per step".into(),
+            Problem::Ramp(slope, n) => format!(
+                "40 mA ramp, {n} doSteps of {} ms, input {}",
+                4500.0 / n as f64,
+                if slope { "slope set" } else { "held per step" }
+            ),
         }
     }
     pub fn key(self) -> String {
         match self {
             Problem::Step(n) => format!("step_{n}"),
-            Problem::Ramp(true) => "ramp_slope".into(),
-            Problem::Ramp(false) => "ramp_held".into(),
+            Problem::Ramp(true, 4500) => "ramp_slope".into(),
+            Problem::Ramp(false, 4500) => "ramp_held".into(),
+            Problem::Ramp(slope, n) => format!("ramp_{}_{n}", if slope { "slope" } else { "held" }),
         }
     }
     pub fn t_end(self) -> f64 {
         match self {
             Problem::Step(_) => 3.0,
-            Problem::Ramp(_) => 4.5,
+            Problem::Ramp(..) => 4.5,
         }
     }
     pub fn steps(self) -> usize {
         match self {
             Problem::Step(n) => n,
-            Problem::Ramp(_) => 4500,
+            Problem::Ramp(_, n) => n,
         }
     }
 
@@ -61,7 +65,7 @@ impl Problem {
             let t = k as f64 * h;
             match self {
                 Problem::Step(_) => {}
-                Problem::Ramp(slope) => {
+                Problem::Ramp(slope, _) => {
                     let (i, s) = ramp(t);
                     inst.set_current(i, slope.then_some(s));
                 }
@@ -108,7 +112,7 @@ impl Problem {
         }
         for k in 0..n {
             let t = k as f64 * h;
-            if let Problem::Ramp(slope) = self {
+            if let Problem::Ramp(slope, _) = self {
                 let (i, s) = ramp(t);
                 let s = if slope { s } else { 0.0 };
                 sim.set_inputs(Inputs { current: i, ..Inputs::default() }, Inputs { current: s, ..Inputs::ZERO });

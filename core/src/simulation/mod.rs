@@ -149,9 +149,10 @@ impl<M: Model> Simulation<M> {
     /// Set the inputs at the current time and their time derivatives, which
     /// extrapolate them linearly over the next [`Simulation::advance`] (zero:
     /// hold). A jump of the values is a discontinuity of the right-hand side
-    /// ([`Radau5::discontinuity`]): the integrator keeps its Jacobian, LU
-    /// factors and step-size memory, and the error test cuts the next step
-    /// back as far as the jump needs. A jump or a change of slopes at a point
+    /// ([`Radau5::jump`]): the integrator keeps its Jacobian and LU factors; a jump
+    /// whose effect the error control carries keeps the step size too (the error
+    /// test rejects if it must), a larger one restarts from the first step accepted
+    /// after the previous jump. A jump or a change of slopes at a point
     /// the integrator has passed first brings it back there (see the type's
     /// documentation). Continuous inputs change nothing but the cached
     /// right-hand side.
@@ -174,15 +175,18 @@ impl<M: Model> Simulation<M> {
             self.catch_up();
         }
         self.inputs_changed |= changed;
-        if jumped {
-            self.solver.discontinuity();
-        } else if slopes != self.slopes {
-            // The right-hand side changes with the slopes; the Jacobian stays valid.
-            self.solver.invalidate_rhs();
-        }
+        let slopes_changed = slopes != self.slopes;
         self.inputs = inputs;
         self.slopes = slopes;
         self.t_inputs = self.t_out;
+        if jumped {
+            // The jump's size decides: carried at the step size, or a restart.
+            let ramp = InputRamp { model: &self.model, inputs, slopes, t0: self.t_inputs, delay: self.delays.as_ref() };
+            self.solver.jump(&ramp);
+        } else if slopes_changed {
+            // The right-hand side changes with the slopes; the Jacobian stays valid.
+            self.solver.invalidate_rhs();
+        }
     }
 
     /// Change parameters at the current communication point (tunable ones, between

@@ -23,6 +23,7 @@ use crate::codec::{Codec, Put, Reader};
 use memory::{AcceptedStep, Cached, Control, Linearization, Memory};
 use newton::NewtonOutcome;
 
+mod jump;
 mod memory;
 mod newton;
 mod state;
@@ -181,8 +182,9 @@ impl PartialEq for Workspace {
 /// The integrator caches the last point it reached (`t`, `x`, `f(t, x)`). If
 /// the caller hands in a different `t` or `x` (bitwise), the cache is refreshed
 /// and the dense-output prediction dropped; the Jacobian and the step size are
-/// kept. Call [`discontinuity`](Self::discontinuity) after the right-hand side
-/// jumps (an input set to a new value), [`invalidate_rhs`](Self::invalidate_rhs)
+/// kept. Call [`jump`](Self::jump) (or [`discontinuity`](Self::discontinuity), which
+/// always restarts the step size) after the right-hand side jumps (an input set to a new
+/// value), [`invalidate_rhs`](Self::invalidate_rhs)
 /// when it changed smoothly at the same state (new input slopes), and
 /// [`reset`](Self::reset) to start cold (step size, Jacobian and factors forgotten).
 ///
@@ -374,6 +376,13 @@ impl Radau5 {
     /// [`reset`](Self::reset) for the small jumps of a sampled input.
     pub fn discontinuity(&mut self) {
         self.invalidate_rhs();
+        self.restart_step_size();
+    }
+
+    /// The step-size control of [`discontinuity`](Self::discontinuity): the error
+    /// history dropped, at most the first step accepted after the previous jump.
+    fn restart_step_size(&mut self) {
+        self.ctl.after_jump = false;
         self.ctl.predictor = None;
         // Sampled inputs jump alike at every communication point: start with
         // the step that was the first accepted after the previous jump.

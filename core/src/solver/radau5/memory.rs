@@ -133,6 +133,12 @@ crate::codec_struct! {
         pub after_discontinuity: bool,
         /// The first step accepted after the last discontinuity (0: none yet).
         pub h_after_discontinuity: f64,
+        /// An input jump was carried (`Radau5::jump`) and no step accepted since: the
+        /// error estimate is refined as at a first step.
+        pub after_jump: bool,
+        /// The step after the last carried jump was shorter than the step size at the
+        /// jump (rejected, or started at the first step accepted after the jump before).
+        pub jump_cut: bool,
         /// What is known at the cached point.
         pub point: Cached,
         /// Size of the last accepted step, if its collocation polynomial (the dense
@@ -155,6 +161,8 @@ impl Control {
             after_rejection: false,
             after_discontinuity: false,
             h_after_discontinuity: 0.0,
+            after_jump: false,
+            jump_cut: false,
             point: Cached::Nothing,
             dense_output: None,
             newton: Contraction { theta: 0.0, faccon: 1.0 },

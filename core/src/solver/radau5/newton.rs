@@ -239,8 +239,9 @@ impl Radau5 {
     }
 
     /// Embedded error estimate, filtered by (GAMMA/h I - J)^{-1} (Hairer &
-    /// Wanner IV.8, eq. (8.20)); after a rejection, or at the first step, a
-    /// large estimate is refined with one more filtering step (8.22).
+    /// Wanner IV.8, eq. (8.20)); after a rejection, at the first step, or at the first
+    /// after a carried input jump, a large estimate is refined with one more filtering
+    /// step (8.22), which damps the stiff components a jump excites.
     pub(super) fn error_estimate<S: OdeSystem + ?Sized>(&mut self, sys: &S, h: f64) -> f64 {
         let n = self.n;
         {
@@ -254,7 +255,10 @@ impl Radau5 {
         }
         self.mats.solve_real(&mut self.ws.err);
         let mut err = rms(&self.ws.err, &self.ws.scale);
-        if err >= 1.0 && err.is_finite() && (self.ctl.before_first_step || self.ctl.after_rejection) {
+        if err >= 1.0
+            && err.is_finite()
+            && (self.ctl.before_first_step || self.ctl.after_rejection || self.ctl.after_jump)
+        {
             for i in 0..n {
                 self.ws.tmp[i] = self.mem.x[i] + self.ws.err[i];
             }

@@ -75,6 +75,7 @@ impl Radau5 {
         }
         self.ctl.dense_output = Some(h);
         self.ctl.before_first_step = false;
+        self.ctl.after_jump = false;
         if self.ctl.after_discontinuity {
             self.ctl.after_discontinuity = false;
             self.ctl.h_after_discontinuity = h;
@@ -92,6 +93,7 @@ impl Radau5 {
     /// refresh if the current one is old.
     pub(super) fn rejected(&mut self, h_new: f64, cause: Cause) -> Attempt {
         self.ctl.after_rejection = true;
+        self.ctl.jump_cut |= self.ctl.after_jump;
         self.ctl.h = h_new;
         // An old Jacobian is re-evaluated, unless the step failed only the
         // error test after a fast-contracting Newton iteration: then the

@@ -52,3 +52,55 @@ fn coefficients_are_consistent() {
         }
     }
 }
+
+/// A slow state driven by a held input and a stiff one following both:
+/// x0' = u - x0, x1' = 1e4 (x0 + u - x1).
+struct Driven {
+    u: f64,
+}
+impl OdeSystem for Driven {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&self, _t: f64, x: &[f64], dx: &mut [f64]) {
+        dx[0] = self.u - x[0];
+        dx[1] = 1e4 * (x[0] + self.u - x[1]);
+    }
+}
+
+/// The staircase u_k = 1 + `rise` k held over 100 steps of 10 ms, each jump through
+/// `Radau5::jump`: the final state, the counters and how many jumps were carried.
+fn staircase(rise: f64, rtol: f64) -> (Vec<f64>, Statistics, usize) {
+    let mut solver = Radau5::new(2, Options::new(2, rtol, rtol)).unwrap();
+    solver.set_state(0.0, &[1.0, 2.0]).unwrap();
+    solver.integrate_to(&Driven { u: 1.0 }, 0.5).unwrap();
+    let mut carried = 0;
+    for k in 1..=100 {
+        let sys = Driven { u: 1.0 + rise * k as f64 };
+        carried += usize::from(solver.jump(&sys));
+        solver.integrate_to(&sys, 0.5 + 0.01 * k as f64).unwrap();
+    }
+    (solver.state().to_vec(), solver.statistics(), carried)
+}
+
+#[test]
+fn small_jumps_are_carried_at_the_step_size_and_large_ones_restart() {
+    let (x, stats, carried) = staircase(1e-4, 1e-6);
+    let (reference, ..) = staircase(1e-4, 1e-10);
+    assert_eq!(carried, 100);
+    // About one step per held interval, the factors kept: measured 112 steps and 13 LU
+    // against 108 and 8 without the jumps (each restarting from a small step: 404 and 401).
+    let before = staircase(0.0, 1e-6).1;
+    assert!(stats.accepted_steps <= before.accepted_steps + 20, "{stats:?} vs {before:?}");
+    assert!(stats.lu_factorizations <= before.lu_factorizations + 20, "{stats:?} vs {before:?}");
+    assert_eq!(stats.rejected_steps, before.rejected_steps, "{stats:?} vs {before:?}");
+    // Measured 2.6e-6 (the states about 1 and 2): the stiff state's kick, damped by the
+    // L-stable step to R(-100) of it, within what rtol 1e-6 allows.
+    let err = x.iter().zip(&reference).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    assert!(err < 2e-5, "error {err:e}");
+    // Jumps of 10 % of the state: transients the error control cannot take in stride at
+    // the step size of the held intervals (measured: 6 of 100 carried, those that find
+    // the short steps of the previous restart).
+    let (_, _, carried) = staircase(0.1, 1e-6);
+    assert!(carried <= 20, "{carried} of 100 large jumps carried");
+}
