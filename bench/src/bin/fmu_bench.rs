@@ -24,7 +24,8 @@
 //!
 //! `fmu_bench SO_PATH --profile` runs only the 40 mA step with 3000 doSteps of 1 ms, for
 //! `valgrind --tool=callgrind`; `fmu_bench SO_PATH --port` prints only the brake port's section;
-//! `fmu_bench SO_PATH --counters` only section 1's counters and errors (in-process, untimed).
+//! `fmu_bench SO_PATH --counters` only section 1's counters and errors (in-process, untimed);
+//! `fmu_bench SO_PATH --split [--quick]` only the time split.
 //!
 //! The sections and their parts are the modules of `bpsv_bench::fmu`.
 
@@ -57,6 +58,11 @@ fn main() {
     if args.iter().any(|a| a == "--counters") {
         // Section 1's problems in-process: counters and errors, no timing.
         c_abi::counters_only();
+        return;
+    }
+    if args.iter().any(|a| a == "--split") {
+        // The time split alone.
+        time_split::time_split(api, quick);
         return;
     }
     if args.iter().any(|a| a == "--port") {

@@ -1,6 +1,8 @@
 //! `## Time split`: measured per-call costs of the right-hand side, the sparse factorizations
-//! and solves on ~30 states of the 40 mA step (3000 doSteps of 1 ms), times the run's call
-//! counts; the FMI layer as the C ABI run's wall time minus the in-process run's.
+//! and solves on ~30 states of each problem (the 40 mA step with 3000 doSteps of 1 ms, the
+//! 40 mA ramp held over 4500 doSteps of 1 ms), times the run's call counts; the FMI layer as
+//! the C ABI run's wall time minus the in-process run's; the integrator step's cost as a
+//! multiple of the right-hand side's.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -33,8 +35,7 @@ struct Loops {
 /// Per-call costs [s] of each part.
 struct PerCall {
     rhs: f64,
-    factor_real: f64,
-    factor_complex: f64,
+    factor_pair: f64,
     solve_real: f64,
     solve_complex: f64,
 }
@@ -50,9 +51,19 @@ struct IterationMatrices {
     fails: usize,
 }
 
+/// The problems of the section.
+const PROBLEMS: [Problem; 2] = [Problem::Step(3000), Problem::Ramp(false, 4500)];
+
 /// Prints the section (`quick`: shorter loops and fewer repetitions).
 pub fn time_split(api: Api, quick: bool) {
-    let problem = Problem::Step(3000);
+    println!("## Time split (measured per-call costs × calls)\n");
+    for problem in PROBLEMS {
+        problem_split(api, problem, quick);
+    }
+}
+
+/// One problem's table.
+fn problem_split(api: Api, problem: Problem, quick: bool) {
     let recorded = problem.in_process(4, 1e-6, true);
     let states = sampled_states(&recorded.states);
     let valve = Valve::new(Parameters::default()).expect("valve");
@@ -69,8 +80,7 @@ pub fn time_split(api: Api, quick: bool) {
     // (b) the iteration matrices of those states, their factorizations and solves.
     let mats = iteration_matrices(&valve, &sym, &pattern, &states, &u);
     let m = mats.real.len().max(1) as f64;
-    let factor_real = factor_cost(&sym, &mats.real, &mats.weights, &loops) / m;
-    let factor_complex = factor_cost(&sym, &mats.complex, &mats.weights, &loops) / m;
+    let factor_pair = factor_cost(&sym, &mats, &loops) / m;
     let real_lu = factored(&sym, &mats.real, &mats.weights);
     let complex_lu = factored(&sym, &mats.complex, &mats.weights);
     let solve_real = solve_cost(&sym, &real_lu, &mats.rhs, |b, f| b.copy_from_slice(f), &loops) / m;
@@ -80,14 +90,24 @@ pub fn time_split(api: Api, quick: bool) {
         }
     };
     let solve_complex = solve_cost(&sym, &complex_lu, &mats.rhs, complex_rhs, &loops) / m;
-    let costs = PerCall { rhs, factor_real, factor_complex, solve_real, solve_complex };
+    let costs = PerCall { rhs, factor_pair, solve_real, solve_complex };
     // (c) the FMI layer.
     let fmi = fmi_layer(api, problem, if quick { 5 } else { 15 });
-    let rows = split_rows(&recorded.stats, &costs, fmi.abi - fmi.sim);
-    print_split(&rows, &recorded.stats, &loops, &mats, states.len(), &fmi);
+    let rows = split_rows(problem, &recorded.stats, &costs, fmi.abi - fmi.sim);
+    print_split(problem, &rows, &recorded.stats, &loops, &mats, states.len(), &fmi);
+    let attempts = (recorded.stats.accepted_steps + recorded.stats.rejected_steps).max(1) as f64;
+    let per_step = fmi.sim / attempts;
+    let rhs_per_step = recorded.stats.rhs_evaluations as f64 / attempts;
+    println!(
+        "Per integrator step attempt (the in-process run over its {attempts:.0} attempts): {:.2} µs, {:.2} right-hand sides of {:.3} µs each; the step costs {:.2} × its right-hand sides.\n",
+        per_step * 1e6,
+        rhs_per_step,
+        costs.rhs * 1e6,
+        per_step / (rhs_per_step * costs.rhs)
+    );
 }
 
-/// States along the trajectory: ~30 of the 1 ms points, spaced logarithmically in time.
+/// States along the trajectory: ~30 of the first 3000 1 ms points, spaced logarithmically in time.
 fn sampled_states(states: &[Vec<f64>]) -> Vec<&Vec<f64>> {
     let mut picks: Vec<usize> = (0..30).map(|k| (3000f64.powf(k as f64 / 29.0)).round() as usize - 1).collect();
     picks.dedup();
@@ -184,15 +204,17 @@ fn iteration_matrices(
     mats
 }
 
-/// Time of one pass of factorizations over `mats` (each including a copy of the unfactored
-/// values).
-fn factor_cost<T: Scalar>(sym: &Symbolic, mats: &[Vec<T>], weights: &[Vec<f64>], loops: &Loops) -> f64 {
-    let mut work = vec![0.0; 2 * sym.dim()];
-    let mut vals = vec![T::ZERO; sym.slots()];
+/// Time of one pass of paired factorizations (real and complex, `Symbolic::factor_pair`, as
+/// the integrator factors) over `mats` (each including a copy of the unfactored values).
+fn factor_cost(sym: &Symbolic, mats: &IterationMatrices, loops: &Loops) -> f64 {
+    let mut work = vec![0.0; 4 * sym.dim()];
+    let mut vr = vec![0.0; sym.slots()];
+    let mut vc = vec![Complex::new(0.0, 0.0); sym.slots()];
     per_call(loops.batches, loops.la_reps, || {
-        for (a, w) in mats.iter().zip(weights) {
-            vals.copy_from_slice(a);
-            let _ = black_box(sym.factor(&mut vals, w, &mut work));
+        for ((r, c), w) in mats.real.iter().zip(&mats.complex).zip(&mats.weights) {
+            vr.copy_from_slice(r);
+            vc.copy_from_slice(c);
+            let _ = black_box(sym.factor_pair(&mut vr, &mut vc, w, &mut work));
         }
     })
 }
@@ -270,7 +292,7 @@ impl Part {
 }
 
 /// The measured parts: per-call costs times the run's counts, and the FMI layer's difference.
-fn split_rows(stats: &Statistics, costs: &PerCall, fmi_layer: f64) -> Vec<Part> {
+fn split_rows(problem: Problem, stats: &Statistics, costs: &PerCall, fmi_layer: f64) -> Vec<Part> {
     let real_solves = stats.newton_iterations + stats.accepted_steps + stats.rejected_steps;
     let cplx_solves = stats.newton_iterations;
     vec![
@@ -279,10 +301,9 @@ fn split_rows(stats: &Statistics, costs: &PerCall, fmi_layer: f64) -> Vec<Part> 
             costs.rhs,
             stats.rhs_evaluations,
         ),
-        Part::counted("real sparse factorization, GAMMA/h I − J", costs.factor_real, stats.lu_factorizations),
         Part::counted(
-            "complex sparse factorization, (ALPHA − i BETA)/h I − J",
-            costs.factor_complex,
+            "sparse factorizations, GAMMA/h I − J and (ALPHA − i BETA)/h I − J in one pass",
+            costs.factor_pair,
             stats.lu_factorizations,
         ),
         Part::counted("real solve (Newton iterations + accepted + rejected steps)", costs.solve_real, real_solves),
@@ -290,7 +311,7 @@ fn split_rows(stats: &Statistics, costs: &PerCall, fmi_layer: f64) -> Vec<Part> 
         Part {
             name: "FMI layer (C ABI run − in-process `Simulation` run)",
             per_call: "—".into(),
-            calls: "3000 doSteps".into(),
+            calls: format!("{} doSteps", problem.steps()),
             time: fmi_layer,
         },
     ]
@@ -298,6 +319,7 @@ fn split_rows(stats: &Statistics, costs: &PerCall, fmi_layer: f64) -> Vec<Part> 
 
 /// The section: heading, how it was measured, the table and the linear algebra's total.
 fn print_split(
+    problem: Problem,
     rows: &[Part],
     stats: &Statistics,
     loops: &Loops,
@@ -310,14 +332,14 @@ fn print_split(
     let fails = mats.fails;
     let accounted: f64 = rows.iter().map(|r| r.time).sum();
     let rest = abi - accounted;
-    let linalg: f64 = rows[1..5].iter().map(|r| r.time).sum();
-    println!("## Time split (measured per-call costs × calls, 40 mA step, 3000 doSteps of 1 ms)\n");
+    let linalg: f64 = rows[1..4].iter().map(|r| r.time).sum();
+    println!("### {}\n", problem.name());
     println!(
         "Estimates, not a profile: the callgrind split above counts instructions, which understates the right-hand side (square roots and divisions, few instructions per cycle). \
          Here each part's cost per call is timed in a tight loop (best of {batches} batches) on {} states sampled along the trajectory (1 ms points spaced logarithmically from 1 ms to 3 s), \
-         {rhs_reps} × {} calls of `Valve::derivatives` per batch and {la_reps} × {} of each sparse factorization (`solver::sparse::Symbolic` on `Valve::jacobian_pattern()`, weights nominal + |x|, \
-         including a copy of the unfactored values) and solve, on the iteration matrices with h = 1 ms and J by central differences, and multiplied by the run's counts \
-         (in-process `Simulation`, rtol 1e-6: {} accepted, {} rejected steps, {} Newton iterations, {} dense fallbacks); one LU of the counters is one real plus one complex factorization. \
+         {rhs_reps} × {} calls of `Valve::derivatives` per batch and {la_reps} × {} of the paired sparse factorization (`solver::sparse::Symbolic::factor_pair` on `Valve::jacobian_pattern()`, weights nominal + |x|, \
+         including a copy of the unfactored values) and of each solve, on the iteration matrices with h = 1 ms and J by central differences, and multiplied by the run's counts \
+         (in-process `Simulation`, rtol 1e-6: {} accepted, {} rejected steps, {} Newton iterations, {} dense fallbacks); one LU of the counters is one real plus one complex factorization, done in one pass. \
          The FMI layer is the C ABI run's wall time minus the in-process run's (best of {reps} each, interleaved); the rest is the C ABI run's wall time minus all the rows above. \
          The per-call costs are those of a warm cache in a loop over few states, so the rest also absorbs the difference to the costs inside the integrator.{}\n",
         n_states,

@@ -28,7 +28,7 @@ pub(crate) struct IterationMatrices {
     /// The real (complex) factor is the dense one.
     real_dense: bool,
     cplx_dense: bool,
-    /// Scratch of the sparse growth test.
+    /// Scratch of the sparse growth tests (both factors).
     work: Vec<f64>,
 }
 
@@ -59,7 +59,7 @@ impl IterationMatrices {
             piv_cplx: vec![0; n],
             real_dense: dense,
             cplx_dense: dense,
-            work: vec![0.0; 2 * n],
+            work: vec![0.0; 4 * n],
         })
     }
 
@@ -82,8 +82,9 @@ impl IterationMatrices {
                 self.sp_real[s.diag_slot(i)] += fr;
                 self.sp_cplx[s.diag_slot(i)] += fc;
             }
-            self.real_dense = s.factor(&mut self.sp_real, weights, &mut self.work).is_err();
-            self.cplx_dense = s.factor(&mut self.sp_cplx, weights, &mut self.work).is_err();
+            let (real, cplx) = s.factor_pair(&mut self.sp_real, &mut self.sp_cplx, weights, &mut self.work);
+            self.real_dense = real.is_err();
+            self.cplx_dense = cplx.is_err();
             fallbacks = u32::from(self.real_dense) + u32::from(self.cplx_dense);
         }
         if self.real_dense {

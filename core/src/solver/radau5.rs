@@ -266,8 +266,20 @@ fn check_end(t: f64, t_end: f64) -> Result<(), SolverError> {
     Ok(())
 }
 
+/// Every entry finite. `x * 0` is 0 for a finite `x` and NaN for an infinite or NaN one,
+/// so the sum is 0 exactly when all are finite: a branch-free pass in four lanes, which
+/// the compiler vectorizes, instead of a test and a branch per entry.
 fn all_finite(v: &[f64]) -> bool {
-    v.iter().all(|x| x.is_finite())
+    let mut acc = [0.0f64; 4];
+    let chunks = v.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for (a, x) in acc.iter_mut().zip(c) {
+            *a += x * 0.0;
+        }
+    }
+    let tail: f64 = rest.iter().map(|x| x * 0.0).sum();
+    acc.iter().sum::<f64>() + tail == 0.0
 }
 
 /// Root-mean-square of v_i / s_i.

@@ -319,42 +319,130 @@ impl Symbolic {
         if vals.len() != self.slots() || weights.len() != n || work.len() < 2 * n {
             return Err(Singular { column: 0 });
         }
-        // (|A| w)_i before the factorisation overwrites A.
         let (aw, luw) = work.split_at_mut(n);
+        self.abs_times(vals, weights, aw);
+        let mut upd = 0usize;
+        for k in 0..n {
+            let p = self.order[k] as usize;
+            luw[p] = self.pivot(vals, k, weights[p])?;
+            let lower = self.scale_lower(vals, k);
+            for a in lower {
+                self.update_row(vals, vals[a], k, upd);
+                upd += self.lower_len(k);
+            }
+        }
+        self.growth(vals, weights, aw, luw)
+    }
+
+    /// [`factor`](Self::factor) of two matrices of this structure at once (the real and
+    /// the complex iteration matrix): one pass over the elimination's slot lists for both,
+    /// each factor bit for bit as alone. `work` is scratch of `4 n`; each result is the one
+    /// [`factor`](Self::factor) would give (a factor that fails goes on with unspecified
+    /// values while the other is completed).
+    pub fn factor_pair<T: Scalar, U: Scalar>(
+        &self,
+        va: &mut [T],
+        vb: &mut [U],
+        weights: &[f64],
+        work: &mut [f64],
+    ) -> (Result<(), Singular>, Result<(), Singular>) {
+        let n = self.n;
+        if va.len() != self.slots() || vb.len() != self.slots() || weights.len() != n || work.len() < 4 * n {
+            return (Err(Singular { column: 0 }), Err(Singular { column: 0 }));
+        }
+        let (wa, wb) = work.split_at_mut(2 * n);
+        let ((awa, luwa), (awb, luwb)) = (wa.split_at_mut(n), wb[..2 * n].split_at_mut(n));
+        self.abs_times(va, weights, awa);
+        self.abs_times(vb, weights, awb);
+        let (mut ra, mut rb) = (Ok(()), Ok(()));
+        let mut upd = 0usize;
+        for k in 0..n {
+            let p = self.order[k] as usize;
+            match self.pivot(va, k, weights[p]) {
+                Ok(v) => luwa[p] = v,
+                Err(e) => ra = ra.and(Err(e)),
+            }
+            match self.pivot(vb, k, weights[p]) {
+                Ok(v) => luwb[p] = v,
+                Err(e) => rb = rb.and(Err(e)),
+            }
+            let lower = self.scale_lower(va, k);
+            self.scale_lower(vb, k);
+            for a in lower {
+                self.update_row_pair(va, va[a], vb, vb[a], k, upd);
+                upd += self.lower_len(k);
+            }
+        }
+        let ra = ra.and_then(|_| self.growth(va, weights, awa, luwa));
+        let rb = rb.and_then(|_| self.growth(vb, weights, awb, luwb));
+        (ra, rb)
+    }
+
+    /// `aw = |A| w` before the factorisation overwrites `A`.
+    fn abs_times<T: Scalar>(&self, vals: &[T], weights: &[f64], aw: &mut [f64]) {
         aw.iter_mut().for_each(|v| *v = 0.0);
         for ((v, &i), &j) in vals.iter().zip(&self.slot_row).zip(&self.slot_col) {
             aw[i as usize] += v.modulus() * weights[j as usize];
         }
-        let mut upd = 0usize;
-        for k in 0..n {
-            let p = self.order[k] as usize;
-            let d = vals[k];
-            let m = d.modulus();
-            if !(m > 0.0 && m.is_finite()) {
-                return Err(Singular { column: p });
-            }
-            // |u_pp| w_p starts the growth sum; the slot keeps the reciprocal
-            // (no later step reads an earlier pivot).
-            luw[p] = m * weights[p];
-            let inv = d.recip();
-            vals[k] = inv;
-            let (l0, l1) = (self.lower_ptr[k] as usize, self.lower_ptr[k + 1] as usize);
-            let u0 = self.upper_ptr[k] as usize;
-            let len = l1 - l0;
-            for v in &mut vals[n + l0..n + l1] {
-                *v *= inv;
-            }
-            for a in 0..len {
-                let l = vals[n + l0 + a];
-                for b in 0..len {
-                    let u = vals[self.upper[u0 + b] as usize];
-                    let t = self.update[upd] as usize;
-                    vals[t] -= l * u;
-                    upd += 1;
-                }
-            }
+    }
+
+    /// The pivot of step `k`, replaced by its reciprocal (no later step reads an earlier
+    /// pivot); returns `|u_pp| w_p`, which starts the growth sum of its row.
+    #[inline]
+    fn pivot<T: Scalar>(&self, vals: &mut [T], k: usize, weight: f64) -> Result<f64, Singular> {
+        let d = vals[k];
+        let m = d.modulus();
+        if !(m > 0.0 && m.is_finite()) {
+            return Err(Singular { column: self.order[k] as usize });
         }
-        // Growth: luw = |U| w, then |L| luw (unit diagonal) by steps.
+        vals[k] = d.recip();
+        Ok(m * weight)
+    }
+
+    /// Number of entries of L's column (and U's row) of step `k`.
+    #[inline]
+    fn lower_len(&self, k: usize) -> usize {
+        (self.lower_ptr[k + 1] - self.lower_ptr[k]) as usize
+    }
+
+    /// Scale L's column of step `k` by the pivot's reciprocal; its slots.
+    #[inline]
+    fn scale_lower<T: Scalar>(&self, vals: &mut [T], k: usize) -> std::ops::Range<usize> {
+        let n = self.n;
+        let inv = vals[k];
+        let (l0, l1) = (self.lower_ptr[k] as usize, self.lower_ptr[k + 1] as usize);
+        for v in &mut vals[n + l0..n + l1] {
+            *v *= inv;
+        }
+        n + l0..n + l1
+    }
+
+    /// Subtract `l` times U's row of step `k` from the slots `update[upd..]`.
+    #[inline]
+    fn update_row<T: Scalar>(&self, vals: &mut [T], l: T, k: usize, upd: usize) {
+        let (u0, len) = (self.upper_ptr[k] as usize, self.lower_len(k));
+        for (&u, &t) in self.upper[u0..u0 + len].iter().zip(&self.update[upd..upd + len]) {
+            let u = vals[u as usize];
+            vals[t as usize] -= l * u;
+        }
+    }
+
+    /// [`update_row`](Self::update_row) of two matrices in one pass over the slots.
+    #[inline]
+    fn update_row_pair<T: Scalar, U: Scalar>(&self, va: &mut [T], la: T, vb: &mut [U], lb: U, k: usize, upd: usize) {
+        let (u0, len) = (self.upper_ptr[k] as usize, self.lower_len(k));
+        for (&u, &t) in self.upper[u0..u0 + len].iter().zip(&self.update[upd..upd + len]) {
+            let (u, t) = (u as usize, t as usize);
+            let (ua, ub) = (va[u], vb[u]);
+            va[t] -= la * ua;
+            vb[t] -= lb * ub;
+        }
+    }
+
+    /// The growth test on the factors: `luw` starts as the pivots' `|u_pp| w_p`, becomes
+    /// `|U| w`, then `|L| |U| w` (unit diagonal), step by step, against `aw = |A| w`.
+    fn growth<T: Scalar>(&self, vals: &[T], weights: &[f64], aw: &[f64], luw: &mut [f64]) -> Result<(), Singular> {
+        let n = self.n;
         for k in 0..n {
             let p = self.order[k] as usize;
             let (l0, l1) = (self.lower_ptr[k] as usize, self.lower_ptr[k + 1] as usize);
@@ -531,143 +619,4 @@ impl ColumnGroups {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use nalgebra::Complex;
-
-    /// Dense reference: y = A x for a matrix given by pattern values.
-    fn matvec(n: usize, a: &[(usize, usize, f64)], x: &[f64]) -> Vec<f64> {
-        let mut y = vec![0.0; n];
-        for &(i, j, v) in a {
-            y[i] += v * x[j];
-        }
-        y
-    }
-
-    /// A deterministic pseudo-random sequence in [-1, 1).
-    fn lcg(seed: &mut u64) -> f64 {
-        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    }
-
-    #[test]
-    fn tree_structures_eliminate_without_fill() {
-        // A star (one hub, five leaves) and a chain: leaves first, no fill.
-        let star: Vec<(usize, usize)> = (1..6).flat_map(|l| [(0, l), (l, 0)]).collect();
-        assert_eq!(Symbolic::new(6, &star).unwrap().fill_in(), 0);
-        let chain: Vec<(usize, usize)> = (1..20).map(|i| (i - 1, i)).collect();
-        let s = Symbolic::new(20, &chain).unwrap();
-        assert_eq!(s.fill_in(), 0);
-        assert_eq!(s.slots(), 20 + 2 * 19);
-        // A cycle needs fill: eliminating one node joins its two neighbours.
-        let mut cycle = chain.clone();
-        cycle.push((19, 0));
-        assert!(Symbolic::new(20, &cycle).unwrap().fill_in() > 0);
-    }
-
-    #[test]
-    fn solves_random_diagonally_weighted_systems_like_dense_lu() {
-        let mut seed = 7u64;
-        for n in [1usize, 2, 5, 12, 30] {
-            // Random unsymmetric pattern with a cycle or two (fill), values with a
-            // strong diagonal so static pivoting is fine.
-            let mut pattern = Vec::new();
-            let mut a = Vec::new();
-            for i in 0..n {
-                a.push((i, i, 4.0 + lcg(&mut seed)));
-                pattern.push((i, i));
-                for _ in 0..2 {
-                    let j = ((lcg(&mut seed) + 1.0) * 0.5 * n as f64) as usize % n;
-                    if j != i && !pattern.contains(&(i, j)) {
-                        pattern.push((i, j));
-                        a.push((i, j, lcg(&mut seed)));
-                    }
-                }
-            }
-            let s = Symbolic::new(n, &pattern).unwrap();
-            let mut vals = vec![0.0; s.slots()];
-            for &(i, j, v) in &a {
-                vals[s.slot(i, j).unwrap()] = v;
-            }
-            let mut work = vec![0.0; 2 * n];
-            s.factor(&mut vals, &vec![1.0; n], &mut work).unwrap();
-            let x: Vec<f64> = (0..n).map(|_| lcg(&mut seed)).collect();
-            let mut b = matvec(n, &a, &x);
-            s.solve(&vals, &mut b);
-            for (xi, bi) in x.iter().zip(&b) {
-                assert!((xi - bi).abs() < 1e-12, "n = {n}: {xi} vs {bi}");
-            }
-            // The same matrix as complex numbers with an imaginary shift.
-            let mut cv = vec![Complex::new(0.0, 0.0); s.slots()];
-            for &(i, j, v) in &a {
-                cv[s.slot(i, j).unwrap()] = Complex::new(v, if i == j { 2.0 } else { 0.0 });
-            }
-            s.factor(&mut cv, &vec![1.0; n], &mut work).unwrap();
-            let xc: Vec<Complex<f64>> = x.iter().map(|&v| Complex::new(v, -v)).collect();
-            let mut bc = vec![Complex::new(0.0, 0.0); n];
-            for &(i, j, v) in &a {
-                bc[i] += Complex::new(v, if i == j { 2.0 } else { 0.0 }) * xc[j];
-            }
-            let mut bc2 = bc.clone();
-            s.solve(&cv, &mut bc);
-            for (xi, bi) in xc.iter().zip(&bc) {
-                assert!((xi - bi).norm() < 1e-12);
-            }
-            // Both at once, bit for bit as one at a time.
-            let mut b2 = matvec(n, &a, &x);
-            s.solve_pair(&vals, &mut b2, &cv, &mut bc2);
-            assert_eq!(b2, b);
-            assert_eq!(bc2, bc);
-        }
-    }
-
-    #[test]
-    fn column_groups_share_no_row() {
-        // Tridiagonal: three groups (columns j, j + 3, j + 6, ...).
-        let n = 10;
-        let pattern: Vec<(usize, usize)> =
-            (0..n).flat_map(|i: usize| [(i, i), (i, i.saturating_sub(1)), (i, (i + 1).min(n - 1))]).collect();
-        let g = ColumnGroups::new(n, &pattern);
-        assert_eq!(g.len(), 3);
-        let mut seen = vec![false; n];
-        for k in 0..g.len() {
-            let mut rows = vec![false; n];
-            for j in g.group(k) {
-                assert!(!seen[j]);
-                seen[j] = true;
-                for i in g.rows(j) {
-                    assert!(!rows[i], "row {i} twice in group {k}");
-                    rows[i] = true;
-                }
-            }
-        }
-        assert!(seen.iter().all(|&s| s));
-    }
-
-    #[test]
-    fn growing_factors_and_zero_pivots_are_refused() {
-        let pattern = [(0, 0), (0, 1), (1, 0), (1, 1)];
-        let s = Symbolic::new(2, &pattern).unwrap();
-        let mut work = [0.0; 4];
-        let factor = |a: [f64; 4], work: &mut [f64]| {
-            let mut vals = vec![0.0; s.slots()];
-            for (&(i, j), v) in pattern.iter().zip(a) {
-                vals[s.slot(i, j).unwrap()] = v;
-            }
-            s.factor(&mut vals, &[1.0, 1.0], work)
-        };
-        // [[1e-9, 1], [1, 1]]: the multiplier 1e9 makes |L||U| 1e9 times |A| in row 2;
-        // partial pivoting would swap the rows.
-        assert!(factor([1e-9, 1.0, 1.0, 1.0], &mut work).is_err());
-        // [[1e-3, 1], [1, 1]] grows by 1e3 only: accepted, and solves accurately.
-        assert!(factor([1e-3, 1.0, 1.0, 1.0], &mut work).is_ok());
-        // A zero on the diagonal.
-        assert!(factor([0.0, 1.0, 1.0, 1.0], &mut work).is_err());
-        // A nearly singular matrix is not the factorisation's fault: no growth, accepted.
-        assert!(factor([1.0, 1.0, 1.0, 1.0 + 1e-9], &mut work).is_ok());
-        // Wrong lengths, bad indices.
-        assert!(s.factor(&mut [0.0; 3], &[1.0, 1.0], &mut work).is_err());
-        assert!(s.factor(&mut [0.0; 4], &[1.0, 1.0], &mut [0.0; 3]).is_err());
-        assert!(Symbolic::new(2, &[(0, 2)]).is_err());
-    }
-}
+mod tests;
