@@ -113,8 +113,8 @@ mod tests {
         bad[0] = b'X';
         assert!(unframe(&bad, GUID).unwrap_err().contains("magic"));
         let mut bad = framed;
-        bad[8] = 7;
-        assert!(unframe(&bad, GUID).unwrap_err().contains("version 7"));
+        bad[8] = 9;
+        assert!(unframe(&bad, GUID).unwrap_err().contains("version 9"));
     }
 
     #[test]
