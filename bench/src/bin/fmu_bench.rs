@@ -22,7 +22,8 @@
 //! `--times PATH` writes section 1's best wall times ("key seconds") and errors ("err_key
 //! Pa") for `bench/scipy_bench.py`.
 //!
-//! `fmu_bench SO_PATH --profile` runs only the 40 mA step with 3000 doSteps of 1 ms, for
+//! `fmu_bench SO_PATH --profile [held | held-fine]` runs only the 40 mA step with 3000
+//! doSteps of 1 ms (or the ramp held over 1 ms or 0.1 ms doSteps), for
 //! `valgrind --tool=callgrind`; `fmu_bench SO_PATH --port` prints only the brake port's section;
 //! `fmu_bench SO_PATH --counters` only section 1's counters and errors (in-process, untimed);
 //! `fmu_bench SO_PATH --split [--quick]` only the time split.
@@ -50,9 +51,17 @@ fn main() {
         Box::leak(Box::new(unsafe { libloading::Library::new(&so) }.expect("load the FMU's shared library")));
     let api = Api::load(lib);
     if args.iter().any(|a| a == "--profile") {
-        // One 40 mA step with 3000 doSteps of 1 ms, for `valgrind --tool=callgrind`.
+        // One 40 mA step with 3000 doSteps of 1 ms (or, after `--profile`, `held`: the ramp
+        // held over 4500 doSteps of 1 ms, `held-fine`: over 45000 of 0.1 ms), for
+        // `valgrind --tool=callgrind`.
+        let which = args.iter().position(|a| a == "--profile").and_then(|k| args.get(k + 1));
+        let problem = match which.map(String::as_str) {
+            Some("held") => Problem::Ramp(false, 4500),
+            Some("held-fine") => Problem::Ramp(false, 45000),
+            _ => Problem::Step(3000),
+        };
         let inst = Inst::new(api, 4);
-        println!("p_brake {}", Problem::Step(3000).run(&inst));
+        println!("p_brake {}", problem.run(&inst));
         return;
     }
     if args.iter().any(|a| a == "--counters") {
