@@ -184,6 +184,7 @@ fn bench_profile(fmu_bench: &Path, so: &Path, dir: &Path) -> String {
         }
     }
     let share = |x: f64| 100.0 * x / total;
+    let held = held_profiles(fmu_bench, so, dir);
     format!(
         "## Where doStep time goes (callgrind, 40 mA step, 3000 doSteps of 1 ms)\n\n\
          Exclusive instruction counts of the whole run (instantiation and the initial equilibrium included, well under 1 %), \
@@ -195,11 +196,47 @@ fn bench_profile(fmu_bench: &Path, so: &Path, dir: &Path) -> String {
          | linear algebra (`solver::sparse`, `solver::lu`) | {lu:.0} | {:.1} % |\n\
          | rest of the integrator (`solver::radau5`, ...) | {solver:.0} | {:.1} % |\n\
          | other (benchmark driver, std, libc) | {other:.0} | {:.1} % |\n\
-         | all | {total:.0} | 100 % |\n\n",
+         | all | {total:.0} | 100 % |\n\n{held}",
         share(fmi),
         share(model),
         share(lu),
         share(solver),
         share(other)
+    )
+}
+
+/// Total instructions (callgrind) of the whole run of each problem through the C ABI, the
+/// 40 mA step and the 40 mA ramp held over 1 ms and 0.1 ms doSteps, with the count per
+/// doStep: a Markdown table (empty if a run fails).
+fn held_profiles(fmu_bench: &Path, so: &Path, dir: &Path) -> String {
+    let mut rows = String::new();
+    for (arg, name, steps) in [
+        ("step", "40 mA step, 3000 doSteps of 1 ms", 3000.0),
+        ("held", "40 mA ramp held, 4500 doSteps of 1 ms", 4500.0),
+        ("held-fine", "40 mA ramp held, 45000 doSteps of 0.1 ms", 45000.0),
+    ] {
+        let out = dir.join(format!("callgrind.{arg}.out"));
+        let ran = Command::new("valgrind")
+            .arg("--tool=callgrind")
+            .arg(format!("--callgrind-out-file={}", out.display()))
+            .arg(fmu_bench)
+            .arg(so)
+            .args(["--profile", arg])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success());
+        // The totals line of the profile: "summary: N" (or "totals: N").
+        let total = std::fs::read_to_string(&out).ok().filter(|_| ran).and_then(|text| {
+            text.lines()
+                .find_map(|l| l.strip_prefix("summary: ").or_else(|| l.strip_prefix("totals: ")))
+                .and_then(|v| v.trim().parse::<f64>().ok())
+        });
+        let Some(total) = total else { return String::new() };
+        rows += &format!("| {name} | {total:.0} | {:.0} |\n", total / steps);
+    }
+    format!(
+        "Whole runs through the C ABI (instantiation included), the held ramps beside the step:\n\n\
+         | problem | instructions | per doStep |\n|---|---:|---:|\n{rows}\n"
     )
 }
