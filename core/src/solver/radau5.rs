@@ -23,6 +23,7 @@ use crate::codec::{Codec, Put, Reader};
 use memory::{AcceptedStep, Cached, Control, Linearization, Memory};
 use newton::NewtonOutcome;
 
+mod jump;
 mod memory;
 mod newton;
 mod state;
@@ -181,8 +182,9 @@ impl PartialEq for Workspace {
 /// The integrator caches the last point it reached (`t`, `x`, `f(t, x)`). If
 /// the caller hands in a different `t` or `x` (bitwise), the cache is refreshed
 /// and the dense-output prediction dropped; the Jacobian and the step size are
-/// kept. Call [`discontinuity`](Self::discontinuity) after the right-hand side
-/// jumps (an input set to a new value), [`invalidate_rhs`](Self::invalidate_rhs)
+/// kept. Call [`jump`](Self::jump) (or [`discontinuity`](Self::discontinuity), which
+/// always restarts the step size) after the right-hand side jumps (an input set to a new
+/// value), [`invalidate_rhs`](Self::invalidate_rhs)
 /// when it changed smoothly at the same state (new input slopes), and
 /// [`reset`](Self::reset) to start cold (step size, Jacobian and factors forgotten).
 ///
@@ -264,8 +266,20 @@ fn check_end(t: f64, t_end: f64) -> Result<(), SolverError> {
     Ok(())
 }
 
+/// Every entry finite. `x * 0` is 0 for a finite `x` and NaN for an infinite or NaN one,
+/// so the sum is 0 exactly when all are finite: a branch-free pass in four lanes, which
+/// the compiler vectorizes, instead of a test and a branch per entry.
 fn all_finite(v: &[f64]) -> bool {
-    v.iter().all(|x| x.is_finite())
+    let mut acc = [0.0f64; 4];
+    let chunks = v.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for (a, x) in acc.iter_mut().zip(c) {
+            *a += x * 0.0;
+        }
+    }
+    let tail: f64 = rest.iter().map(|x| x * 0.0).sum();
+    acc.iter().sum::<f64>() + tail == 0.0
 }
 
 /// Root-mean-square of v_i / s_i.
@@ -374,6 +388,13 @@ impl Radau5 {
     /// [`reset`](Self::reset) for the small jumps of a sampled input.
     pub fn discontinuity(&mut self) {
         self.invalidate_rhs();
+        self.restart_step_size();
+    }
+
+    /// The step-size control of [`discontinuity`](Self::discontinuity): the error
+    /// history dropped, at most the first step accepted after the previous jump.
+    fn restart_step_size(&mut self) {
+        self.ctl.after_jump = false;
         self.ctl.predictor = None;
         // Sampled inputs jump alike at every communication point: start with
         // the step that was the first accepted after the previous jump.
