@@ -70,13 +70,13 @@ def releases(r: dict[str, np.ndarray]) -> np.ndarray:
 
 @pytest.mark.parametrize("surface", [DRY, WET])
 def test_the_compiled_wheel_stops_where_the_python_wheel_stops(wheel, surface):
-    """From 70 m/s to the stop at 1 ms: the stop distance agrees within 1e-7 (measured
-    2e-11 dry, 6.5e-9 wet; the issue asks 0.5 %) and the releases are the same (none dry,
-    four wet), each at the same step."""
+    """From 70 m/s to the stop at 1 ms: the stop distance agrees within 1.5e-6 (measured
+    1.4e-10 dry, 1.5e-7 wet, both integrated at rtol 1e-6; the issue asks 0.5 %) and the
+    releases are the same (none dry, four wet), each at the same step."""
     python = master.run(h=1e-3, t_end=15.0, v0=70.0, surface=surface, wheel_fmu=wheel, brake="python")
     compiled = master.run(h=1e-3, t_end=15.0, v0=70.0, surface=surface, wheel_fmu=wheel, brake="fmu")
     assert python["v"][-1] < 1e-6 and abs(compiled["v"][-1]) < 1e-5
-    assert abs(compiled["x"][-1] / python["x"][-1] - 1.0) < 1e-7, (compiled["x"][-1], python["x"][-1])
+    assert abs(compiled["x"][-1] / python["x"][-1] - 1.0) < 1.5e-6, (compiled["x"][-1], python["x"][-1])
     a, b = releases(python), releases(compiled)
     assert a.size == b.size == (0 if surface == DRY else 4), (a, b)
     assert np.array_equal(a, b), (a, b)
@@ -138,7 +138,8 @@ def test_the_compiled_brake_on_the_port_stops_where_the_pair_stops(port_rollouts
     takes the brake's stroke at t, held over the step: its clamp force lags the compiled
     model's by up to one step); the difference falls with the step, dry -6.3e-5 at 0.5 ms,
     -3.1e-5 at 0.25 ms, wet -5.5e-3 and -7.5e-4 (validation/COSIMULATION.md). Bounds about
-    ten times these; the compiled model's energy and volume balances as in rig coupling."""
+    ten times these; the compiled model's energy balance within 1.5e-7 of the kinetic
+    energy lost (measured 1.5e-8 dry, 2.1e-10 wet) and its volume balance to rounding."""
     pair, compiled = port_rollouts[surface, "python"], port_rollouts[surface, "fmu"]
     for r in (pair, compiled):
         assert r["v"][-1] <= 0.01 and r["v"][-2] > 0.01
@@ -155,7 +156,7 @@ def test_the_compiled_brake_on_the_port_stops_where_the_pair_stops(port_rollouts
         assert a[0] == b[0] and np.abs(a[:10] - b[:10]).max() < 0.04, (a[:10], b[:10])
     lost = compiled["E_kin"][0] - compiled["E_kin"][-1]
     dissipated = compiled["E_brake"][-1] + compiled["E_tyre"][-1] + compiled["E_drag"][-1]
-    assert abs(lost - dissipated) < 1e-8 * lost
+    assert abs(lost - dissipated) < 1.5e-7 * lost
     volume = compiled["brake.V_in"] - compiled["brake.V_leak"] - compiled["brake.V_stored"]
     assert np.abs(volume).max() < 1e-12 * compiled["brake.V_stored"].max()
 
