@@ -96,15 +96,7 @@ impl<M: FmuModel> Instance<M> {
                 });
             }
             if let Some(x) = value(i) {
-                if !x.is_finite() {
-                    return Err(format!("{} = {x} is not finite; nothing was set", v.name));
-                }
-                // Parameters may pass through out-of-range values while several are set
-                // before initialization ends; the model checks them when it is built from
-                // them (at fmi2ExitInitializationMode, or at once for tunable ones).
-                if v.causality == Causality::Input {
-                    v.check_bounds(x).map_err(|e| format!("{e}; nothing was set"))?;
-                }
+                v.check_value(x)?;
             }
         }
         Ok(())

@@ -89,14 +89,7 @@ impl<M: Fmi3Model> Instance<M> {
                 return Err(self.not_settable(v));
             }
             if let Some(x) = value(k) {
-                if !x.is_finite() {
-                    return Err(format!("{} = {x} is not finite; nothing was set", v.name));
-                }
-                // Parameters are checked when the model is built from them (at
-                // fmi3ExitInitializationMode, or at once for tunable ones).
-                if v.causality == Causality::Input {
-                    v.check_bounds(x).map_err(|e| format!("{e}; nothing was set"))?;
-                }
+                v.check_value(x)?;
             }
         }
         Ok(())

@@ -110,4 +110,18 @@ impl VariableInfo {
         }
         Ok(())
     }
+
+    /// `Err` unless `value` may be set for this variable (both standards' Set functions): it
+    /// is finite and, for an input, within bounds. Parameters may pass through out-of-range
+    /// values while several are set before initialization ends; the model checks them when
+    /// it is built from them (at ExitInitializationMode, or at once for tunable ones).
+    pub fn check_value(&self, value: f64) -> Result<(), String> {
+        if !value.is_finite() {
+            return Err(format!("{} = {value} is not finite; nothing was set", self.name));
+        }
+        if self.causality == Causality::Input {
+            self.check_bounds(value).map_err(|e| format!("{e}; nothing was set"))?;
+        }
+        Ok(())
+    }
 }
