@@ -22,8 +22,9 @@ pub const MAGIC: [u8; 8] = *b"FMI2STAT";
 /// Version of this layout; bump on any change of the framing or of a payload encoding.
 /// Version 4: the Model Exchange payload. Version 5: CRC-32 checksum (was FNV-1a 64),
 /// the integrator's memory declared field by field (`solver::Radau5::encode`). Version 7:
-/// the integrator's memory of carried input jumps (`after_jump`, `jump_cut`).
-pub const FORMAT_VERSION: u32 = 7;
+/// the integrator's memory of carried input jumps (`after_jump`, `jump_cut`). Version 8:
+/// the step size to start at after a carried jump (`h_after_jump`, in place of `jump_cut`).
+pub const FORMAT_VERSION: u32 = 8;
 
 /// The frame's checksum: CRC-32, which detects every burst error up to 32 bits.
 pub fn checksum(bytes: &[u8]) -> u32 {

@@ -23,7 +23,16 @@
 //! Jacobian and the factors kept, and the error test rejects if it must. A larger jump
 //! (a step of the input from a settled state, where the steps are long) would cost a
 //! series of rejections: it restarts from a small step, as
-//! [`discontinuity`](Radau5::discontinuity) does. The estimate costs the new point's
+//! [`discontinuity`](Radau5::discontinuity) does.
+//!
+//! A carried jump ends the step-size history of Gustafsson's predictive controller, as a
+//! new call of RADAU5 would: the first step's error is the jump's transient, and from the
+//! ratio of that error to the smooth one before it the predictor would cut the step after
+//! it about fourfold. An input sampled at every communication point jumps alike each
+//! time, so the first step after a jump starts at the size the error control proposed
+//! after the previous jump's first step (never above the current proposal): a size that
+//! the controller corrects each time, up as well as down, where keeping the size of the
+//! last accepted first step would repeat one cut step forever. The estimate costs the new point's
 //! right-hand side, which the next step needs anyway, and one real solve with the
 //! factors at hand.
 
@@ -54,13 +63,13 @@ impl Radau5 {
         }
         let effect = self.jump_effect(sys);
         if effect <= JUMP_CARRIED {
-            // Sampled inputs jump alike at every communication point: where the step
-            // after the last jump had to be cut, start this one where that one was
-            // accepted instead of paying the rejection again.
-            let h_after = self.ctl.h_after_discontinuity;
-            self.ctl.jump_cut &= h_after > 0.0 && h_after < self.ctl.h;
-            if self.ctl.jump_cut {
-                self.ctl.h = h_after;
+            // The predictive controller's history ends here: the first step's error is
+            // the jump's transient, which it would read as the solution turning rough.
+            // Sampled inputs jump alike at every communication point: start where the
+            // error control asked to after the previous jump's first step.
+            self.ctl.predictor = None;
+            if self.ctl.h_after_jump > 0.0 {
+                self.ctl.h = self.ctl.h.min(self.ctl.h_after_jump);
             }
             self.ctl.after_jump = true;
             self.ctl.after_discontinuity = true;

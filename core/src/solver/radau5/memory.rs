@@ -136,9 +136,9 @@ crate::codec_struct! {
         /// An input jump was carried (`Radau5::jump`) and no step accepted since: the
         /// error estimate is refined as at a first step.
         pub after_jump: bool,
-        /// The step after the last carried jump was shorter than the step size at the
-        /// jump (rejected, or started at the first step accepted after the jump before).
-        pub jump_cut: bool,
+        /// The step size the error control asked for after the first step accepted after
+        /// the last carried jump (0: none yet): where the next carried jump starts.
+        pub h_after_jump: f64,
         /// What is known at the cached point.
         pub point: Cached,
         /// Size of the last accepted step, if its collocation polynomial (the dense
@@ -162,7 +162,7 @@ impl Control {
             after_discontinuity: false,
             h_after_discontinuity: 0.0,
             after_jump: false,
-            jump_cut: false,
+            h_after_jump: 0.0,
             point: Cached::Nothing,
             dense_output: None,
             newton: Contraction { theta: 0.0, faccon: 1.0 },
@@ -173,7 +173,7 @@ impl Control {
     /// Every step size finite and non-negative, every other number finite.
     fn is_valid(&self) -> bool {
         let sizes =
-            [Some(self.h), Some(self.h_after_discontinuity), self.dense_output, self.linearization.factored_for()];
+            [Some(self.h), Some(self.h_after_discontinuity), Some(self.h_after_jump), self.dense_output, self.linearization.factored_for()];
         let predictor = self.predictor.map_or([0.0; 2], |p| [p.h, p.err]);
         let others = [self.newton.theta, self.newton.faccon].into_iter().chain(predictor);
         sizes.into_iter().flatten().all(|h| h.is_finite() && h >= 0.0) && others.into_iter().all(f64::is_finite)

@@ -93,7 +93,6 @@ impl Radau5 {
     /// refresh if the current one is old.
     pub(super) fn rejected(&mut self, h_new: f64, cause: Cause) -> Attempt {
         self.ctl.after_rejection = true;
-        self.ctl.jump_cut |= self.ctl.after_jump;
         self.ctl.h = h_new;
         // An old Jacobian is re-evaluated, unless the step failed only the
         // error test after a fast-contracting Newton iteration: then the
@@ -145,6 +144,11 @@ impl Radau5 {
         }
         if !self.new_point(sys, t_new) {
             return Ok(self.rejected(0.5 * h, Cause::NonFinite));
+        }
+        if self.ctl.after_jump {
+            // The error control's own answer to a carried jump (the predictor was dropped
+            // at the jump): where the next jump of a sampled input starts.
+            self.ctl.h_after_jump = h_new.min(self.options.h_max);
         }
         // Gustafsson's predictive controller.
         if let Some(last) = self.ctl.predictor {

@@ -104,3 +104,55 @@ fn small_jumps_are_carried_at_the_step_size_and_large_ones_restart() {
     let (_, _, carried) = staircase(0.1, 1e-6);
     assert!(carried <= 20, "{carried} of 100 large jumps carried");
 }
+
+/// A lightly damped fast mode (4 kHz, ζ = 0.2, as the valve's pilot stage) driven by a
+/// held input, with a slow state behind it: each jump of the input rings the mode, which
+/// the error control has to follow over several steps of each held interval.
+struct Kicked {
+    u: f64,
+}
+impl OdeSystem for Kicked {
+    fn dim(&self) -> usize {
+        3
+    }
+    fn rhs(&self, _t: f64, x: &[f64], dx: &mut [f64]) {
+        let w = 2.0 * std::f64::consts::PI * 4000.0;
+        dx[0] = x[1];
+        dx[1] = w * w * (self.u - x[0]) - 2.0 * 0.2 * w * x[1];
+        dx[2] = (x[0] - x[2]) / 0.01;
+    }
+}
+
+/// `Kicked` from rest at u = 1, the input rising by `rise` at each of `n` intervals of
+/// 1 ms; the final state and the counters.
+fn kicked_staircase(rise: f64, n: usize, rtol: f64) -> (Vec<f64>, Statistics, usize) {
+    // Nominals in the valve's ratio of the spool's velocity to its travel (1e3 /s).
+    let mut solver = Radau5::new(3, Options::from_nominals(rtol, &[1.0, 1e3, 1.0])).unwrap();
+    solver.set_state(0.0, &[1.0, 0.0, 1.0]).unwrap();
+    solver.integrate_to(&Kicked { u: 1.0 }, 0.01).unwrap();
+    let mut carried = 0;
+    for k in 1..=n {
+        let sys = Kicked { u: 1.0 + rise * k as f64 };
+        carried += usize::from(solver.jump(&sys));
+        solver.integrate_to(&sys, 0.01 + 1e-3 * k as f64).unwrap();
+    }
+    (solver.state().to_vec(), solver.statistics(), carried)
+}
+
+#[test]
+fn the_step_after_a_carried_jump_starts_where_the_error_control_left_the_last_one() {
+    let (x, stats, carried) = kicked_staircase(1e-4, 200, 1e-6);
+    let (reference, ..) = kicked_staircase(1e-4, 200, 1e-10);
+    let (_, first, _) = kicked_staircase(1e-4, 100, 1e-6);
+    assert_eq!(carried, 200);
+    // The second hundred intervals, each a ring of the fast mode: measured 1400 steps, 179
+    // rejected, 1312 LU (7 steps of each 1 ms); with the predictor kept across the jumps
+    // and the cut first step repeated, 1580, 309 and 1549.
+    let steps = stats.accepted_steps - first.accepted_steps;
+    let rejected = stats.rejected_steps - first.rejected_steps;
+    let lu = stats.lu_factorizations - first.lu_factorizations;
+    assert!(steps <= 1480 && rejected <= 220 && lu <= 1400, "{steps} steps, {rejected} rejected, {lu} LU");
+    // Measured 2.9e-6 of the nominals (the velocity's), within what rtol 1e-6 allows.
+    let err = x.iter().zip(&reference).zip([1.0, 1e3, 1.0]).map(|((a, b), n)| (a - b).abs() / n).fold(0.0, f64::max);
+    assert!(err < 3e-5, "error {err:e} of the nominals");
+}
