@@ -199,3 +199,6 @@ impl PartialEq for IterationMatrices {
         self.n == o.n && self.sparse == o.sparse && real && cplx
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -172,8 +172,13 @@ impl Control {
 
     /// Every step size finite and non-negative, every other number finite.
     fn is_valid(&self) -> bool {
-        let sizes =
-            [Some(self.h), Some(self.h_after_discontinuity), Some(self.h_after_jump), self.dense_output, self.linearization.factored_for()];
+        let sizes = [
+            Some(self.h),
+            Some(self.h_after_discontinuity),
+            Some(self.h_after_jump),
+            self.dense_output,
+            self.linearization.factored_for(),
+        ];
         let predictor = self.predictor.map_or([0.0; 2], |p| [p.h, p.err]);
         let others = [self.newton.theta, self.newton.faccon].into_iter().chain(predictor);
         sizes.into_iter().flatten().all(|h| h.is_finite() && h >= 0.0) && others.into_iter().all(f64::is_finite)
