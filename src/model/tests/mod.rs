@@ -581,3 +581,6 @@ fn equilibrium_without_supply_is_at_tank_pressure_not_in_a_vacuum() {
         }
     }
 }
+
+mod balance;
+mod contract;
