@@ -204,4 +204,50 @@ mod tests {
             }
         }
     }
+
+    /// Partial pivoting as LAPACK's getf2 does it: each pivot the first entry of largest
+    /// modulus in its column, so every multiplier of L is at most 1 and `piv[k] >= k`.
+    #[test]
+    fn pivots_are_the_first_largest_entries_and_bound_the_multipliers() {
+        let mut s = 5u64;
+        for n in [3usize, 8, 20] {
+            let mut lu: Vec<f64> = (0..n * n).map(|_| lcg(&mut s)).collect();
+            let mut piv = vec![0; n];
+            factor(&mut lu, n, &mut piv).unwrap();
+            for k in 0..n {
+                assert!(piv[k] >= k && piv[k] < n, "n={n}: piv[{k}] = {}", piv[k]);
+                for i in (k + 1)..n {
+                    assert!(lu[k * n + i].abs() <= 1.0, "n={n}: |L[{i},{k}]| = {}", lu[k * n + i].abs());
+                }
+            }
+        }
+        // A tie in the first column: the first of the largest rows, as idamax chooses.
+        let mut a = vec![1.0, -1.0, 2.0, 3.0];
+        let mut piv = vec![9; 2];
+        factor(&mut a, 2, &mut piv).unwrap();
+        assert_eq!(piv, [0, 1]);
+        // The largest entry below the diagonal.
+        let mut a = vec![1.0, 3.0, -4.0, 2.0, 1.0, 0.5, 0.0, 1.0, 1.0];
+        let mut piv = vec![9; 3];
+        factor(&mut a, 3, &mut piv).unwrap();
+        assert_eq!(piv[0], 2);
+    }
+
+    /// Pivots that no factorisation wrote (out of range, or b of another length) leave
+    /// b alone instead of indexing out of bounds.
+    #[test]
+    fn a_solve_with_foreign_pivots_or_lengths_does_not_panic() {
+        let lu = [2.0, 0.5, 1.0, 3.0];
+        for bad in [2usize, 3, usize::MAX] {
+            let mut b = vec![1.0, 1.0];
+            solve(&lu, 2, &[bad, 1], &mut b);
+            assert!(b.iter().all(|v| v.is_finite()), "piv {bad}: {b:?}");
+        }
+        let mut b = vec![1.0, 1.0, 1.0];
+        solve(&lu, 2, &[0, 1], &mut b);
+        assert_eq!(b, [1.0, 1.0, 1.0]);
+        let mut b = vec![1.0];
+        solve(&lu, 2, &[0, 1], &mut b);
+        assert_eq!(b, [1.0]);
+    }
 }

@@ -136,4 +136,44 @@ mod tests {
         let o = Options::from_nominals(1e-4, &[1e5, -2.0]);
         assert_eq!(o.atol, vec![10.0, 2e-4]);
     }
+
+    /// Each condition of `validate` on both sides of its boundary.
+    #[test]
+    fn each_bound_is_checked_where_it_lies() {
+        let ok = || Options::new(2, 1e-6, 1e-9);
+        let check = |change: &dyn Fn(&mut Options)| {
+            let mut o = ok();
+            change(&mut o);
+            o.validate(2).is_ok()
+        };
+        assert!(check(&|_| ()));
+        // atol: finite and >= 0, each entry.
+        assert!(check(&|o| o.atol[1] = 0.0));
+        assert!(!check(&|o| o.atol[1] = -1e-12));
+        assert!(!check(&|o| o.atol[1] = f64::INFINITY));
+        assert!(!check(&|o| o.atol[0] = f64::NAN));
+        // h_init: 0 (automatic) or a finite positive size.
+        assert!(check(&|o| o.h_init = 0.0));
+        assert!(!check(&|o| o.h_init = -1e-3));
+        assert!(!check(&|o| o.h_init = f64::INFINITY));
+        // h_max > 0 (infinite allowed: no limit).
+        assert!(check(&|o| o.h_max = f64::INFINITY));
+        assert!(!check(&|o| o.h_max = f64::NAN));
+        // h_min: finite, >= 0, at most h_max (equal allowed).
+        assert!(check(&|o| (o.h_min, o.h_max) = (1e-3, 1e-3)));
+        assert!(!check(&|o| (o.h_min, o.h_max) = (1e-3, 0.9e-3)));
+        assert!(!check(&|o| o.h_min = -1e-12));
+        assert!(!check(&|o| o.h_min = f64::NAN));
+        // theta_jac < 1 (negative: refresh the Jacobian every step).
+        assert!(check(&|o| o.theta_jac = 0.999));
+        assert!(check(&|o| o.theta_jac = -1.0));
+        assert!(!check(&|o| o.theta_jac = 1.0));
+        assert!(!check(&|o| o.theta_jac = f64::NAN));
+        // At least one step.
+        assert!(check(&|o| o.max_steps = 1));
+        assert!(!check(&|o| o.max_steps = 0));
+        // rtol.
+        assert!(!check(&|o| o.rtol = f64::INFINITY));
+        assert!(!check(&|o| o.rtol = -1e-6));
+    }
 }

@@ -424,6 +424,40 @@ fn dense_output_interpolates_the_last_step() {
     assert!(!solver.interpolate(1.5, &mut out));
 }
 
+/// `x' = 3 t²` (and `y' = 2 t`): the collocation polynomial of degree 3 is the solution
+/// itself, so the dense output is exact anywhere in the last step, not only near its end.
+struct Cubic;
+impl OdeSystem for Cubic {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&self, t: f64, _x: &[f64], dx: &mut [f64]) {
+        dx[0] = 3.0 * t * t;
+        dx[1] = 2.0 * t;
+    }
+}
+
+#[test]
+fn dense_output_is_the_collocation_polynomial_across_the_whole_step() {
+    let mut options = Options::new(2, 1e-3, 1e-3);
+    options.h_init = 0.5;
+    let mut solver = Radau5::new(2, options).unwrap();
+    let (mut t, mut x) = (0.0, vec![0.0, 0.0]);
+    solver.advance(&Cubic, &mut t, &mut x, 1.0).unwrap();
+    assert!((x[0] - 1.0).abs() < 1e-14 && (x[1] - 1.0).abs() < 1e-14, "{x:?}");
+    let mut out = [0.0; 2];
+    let mut inside = 0;
+    for k in 1..20 {
+        let ts = 1.0 - 0.05 * k as f64;
+        if solver.interpolate(ts, &mut out) {
+            inside += 1;
+            assert!((out[0] - ts.powi(3)).abs() < 1e-14, "x({ts}) = {} against {}", out[0], ts.powi(3));
+            assert!((out[1] - ts * ts).abs() < 1e-14, "y({ts}) = {} against {}", out[1], ts * ts);
+        }
+    }
+    assert!(inside >= 3, "the last step spans {inside} of the points");
+}
+
 #[test]
 fn zero_dimensional_system() {
     struct Empty;
