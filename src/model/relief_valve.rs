@@ -102,3 +102,69 @@ pub fn preload_for(p: &ReliefValveParameters, rho: f64, q: f64, smoothing: f64) 
     }
     Ok((x_j0, x))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::interface::Parameters;
+
+    /// `f(y + e) - f(y - e)) / 2e`.
+    fn slope(f: impl Fn(f64) -> f64, y: f64, e: f64) -> f64 {
+        (f(y + e) - f(y - e)) / (2.0 * e)
+    }
+
+    /// Eq 13 off the stops, term by term: the value and each partial derivative against
+    /// the force balance written out here.
+    #[test]
+    fn the_cone_accelerates_by_its_force_balance_eq_13() {
+        let p = Parameters::default().relief_valve;
+        let c = stop_damping(&p);
+        let (x0, p_in, p_cj, x, v) = (2e-3, 0.7e6, 0.65e6, 0.4 * p.x_max, 0.02);
+        let a = |p_in: f64, p_cj: f64, x: f64, v: f64| acceleration(&p, x0, p_in, p_cj, x, v, c, 1.0);
+        let expected = (p_cj * p.Aj - p.Kj * (x + x0) - p.ks * x * p_in - p.Bj * v) / p.Mj;
+        let value = a(p_in, p_cj, x, v);
+        assert!(
+            (value - expected).abs() < 1e-12 * expected.abs().max(p_cj * p.Aj / p.Mj),
+            "{value} against {expected}"
+        );
+        let close = |got: f64, want: f64, what: &str| {
+            assert!((got - want).abs() < 1e-6 * want.abs(), "{what}: {got} against {want}");
+        };
+        close(slope(|v| a(p_in, p_cj, x, v), v, 1e-3), -p.Bj / p.Mj, "d/dv");
+        close(slope(|q| a(p_in, q, x, v), p_cj, 1e3), p.Aj / p.Mj, "d/dpcj");
+        close(slope(|q| a(q, p_cj, x, v), p_in, 1e3), -p.ks * x / p.Mj, "d/dph");
+        close(slope(|y| a(p_in, p_cj, y, v), x, 1e-7), -(p.Kj + p.ks * p_in) / p.Mj, "d/dx");
+    }
+
+    /// Pressed 1 µm into the seat, or beyond the limit slot, the contact pushes the cone
+    /// back with its stiffness (the regularisation's width is 1e-9 m).
+    #[test]
+    fn the_seat_and_the_limit_slot_push_the_cone_back() {
+        let p = Parameters::default().relief_valve;
+        let c = stop_damping(&p);
+        let free = |x: f64| (-p.Kj * (x + 2e-3) - p.ks * x.max(0.0) * 0.7e6) / p.Mj;
+        for (x, push) in [(-1e-6, STOP_STIFFNESS * 1e-6), (p.x_max + 1e-6, -STOP_STIFFNESS * 1e-6)] {
+            let a = acceleration(&p, 2e-3, 0.7e6, 0.0, x, 0.0, c, 1.0);
+            let contact = (a - free(x)) * p.Mj;
+            assert!((contact - push).abs() < 0.01 * push.abs(), "at {x} m: contact {contact} N against {push} N");
+        }
+        // Moving into the seat, its damping adds to the stiffness.
+        let moving = acceleration(&p, 2e-3, 0.7e6, 0.0, -1e-6, -0.01, c, 1.0);
+        let resting = acceleration(&p, 2e-3, 0.7e6, 0.0, -1e-6, 0.0, c, 1.0);
+        assert!(((moving - resting) * p.Mj - (c + p.Bj) * 0.01).abs() < 0.01 * c * 0.01, "seat damping");
+    }
+
+    /// Eq 12: the chamber's pressure rises with the inflow and falls as the cone lifts
+    /// out of it (its volume grows by Aj·xj').
+    #[test]
+    fn the_control_chamber_fills_by_the_flow_and_empties_by_the_cone() {
+        let p = Parameters::default().relief_valve;
+        let beta = 1.2e9;
+        let (q, v) = (2e-7, 0.003);
+        let rate = control_pressure_rate(&p, beta, q, v);
+        let expected = beta / p.Vcj * (q - p.Aj * v);
+        assert!((rate - expected).abs() < 1e-12 * expected.abs(), "{rate} against {expected}");
+        assert!(control_pressure_rate(&p, beta, 0.0, v) < 0.0);
+        assert!(control_pressure_rate(&p, beta, q, 0.0) > 0.0);
+    }
+}
