@@ -154,6 +154,46 @@ mod tests {
         assert!(((moving - resting) * p.Mj - (c + p.Bj) * 0.01).abs() < 0.01 * c * 0.01, "seat damping");
     }
 
+    /// The preload solves Eq 13 at rest (`pcj = ph = p_set`) at the lift that passes the
+    /// quiescent flow by Eq 10-11; no preload for a flow the lift limit cannot pass.
+    #[test]
+    fn the_preload_holds_p_set_at_the_quiescent_flow() {
+        let p = Parameters::default().relief_valve;
+        let (rho, cone) = (850.0, cone_angle(&p));
+        let q_max = cone_flow(&p, cone, rho, p.x_max, p.p_set, 1.0);
+        for q in [0.3 * q_max, 0.9 * q_max] {
+            let (x0, x) = preload_for(&p, rho, q, 1.0).unwrap();
+            assert!(x0 > 0.0 && x > 0.0 && x < p.x_max, "preload {x0} m, lift {x} m");
+            let passed = cone_flow(&p, cone, rho, x, p.p_set, 1.0);
+            assert!((passed - q).abs() < 1e-12 * q, "the lift passes {passed} m3/s, not {q}");
+            let balance = p.p_set * p.Aj - p.Kj * (x + x0) - p.ks * x * p.p_set;
+            assert!(balance.abs() < 1e-9 * p.p_set * p.Aj, "Eq 13 at rest: {balance} N left");
+            let a = acceleration(&p, x0, p.p_set, p.p_set, x, 0.0, stop_damping(&p), 1.0);
+            assert!(a.abs() < 1e-9 * p.p_set * p.Aj / p.Mj, "at rest the cone accelerates at {a} m/s2");
+        }
+        for q in [q_max, 1.1 * q_max, -1e-9, f64::NAN] {
+            assert!(preload_for(&p, rho, q, 1.0).is_err(), "flow {q}");
+        }
+    }
+
+    /// The valve at 0 mA with the supply at the pressure of Table 1's coefficients: the
+    /// relief valve passes the nozzle's flow less the actuator's leakage (which the
+    /// return chamber feeds through edge B-H) and holds p_set, below it by that share.
+    #[test]
+    fn the_valve_at_rest_holds_the_back_pressure_p_set() {
+        let params = Parameters::default();
+        let v = crate::model::Valve::new(params.clone()).unwrap();
+        let u = crate::interface::Inputs { p_supply: params.jet_pipe.p_ref, ..Default::default() };
+        let x = v.equilibrium(&u).unwrap();
+        let (o, f) = (v.outputs(&x, &u), v.flows(&x, &u));
+        let p_set = params.relief_valve.p_set;
+        assert!((f.relief - (f.nozzle - f.actuator_leakage)).abs() < 1e-9 * f.nozzle, "{f:?}");
+        assert!((f.nozzle - v.quiescent_flow).abs() < 1e-3 * v.quiescent_flow, "{f:?}");
+        // Measured: the leakage 2.0 % of the flow, p_relief 4.5e-4 below p_set.
+        let deficit = (p_set - o.p_relief) / p_set;
+        assert!(deficit > 0.0 && deficit < 2e-3, "p_relief {} Pa against p_set {p_set} Pa", o.p_relief);
+    }
+
     /// Eq 12: the chamber's pressure rises with the inflow and falls as the cone lifts
     /// out of it (its volume grows by Aj·xj').
     #[test]

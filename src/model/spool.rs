@@ -109,3 +109,28 @@ fn edge(cd_a: f64, dp: f64, rho: f64, dp_tr: f64) -> (f64, f64) {
     let r = (dp * dp + dp_tr * dp_tr).sqrt();
     (cd_a * (2.0 / rho).sqrt() * dp / r.sqrt(), dp * dp / r)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The end stops are critically damped springs: `c² = 4·k·m`, and 1 µm beyond either
+    /// end the spool is pushed back by the stiffness alone when at rest.
+    #[test]
+    fn the_end_stops_push_back_critically_damped() {
+        for mass in [1e-3, 0.02] {
+            let c = stop_damping(mass);
+            assert!((c * c - 4.0 * STOP_STIFFNESS * mass).abs() < 1e-12 * c * c, "mass {mass}: damping {c}");
+        }
+        let (x_max, c) = (0.3e-3, stop_damping(0.01));
+        for (x, push) in [(x_max + 1e-6, -STOP_STIFFNESS * 1e-6), (-x_max - 1e-6, STOP_STIFFNESS * 1e-6)] {
+            let f = stop_force(x_max, c, x, 0.0, 1.0);
+            assert!((f - push).abs() < 1e-3 * push.abs(), "at {x} m: {f} N against {push} N");
+            // Moving further in, the damping adds to it.
+            let v = -push.signum() * 0.01;
+            let moving = stop_force(x_max, c, x, v, 1.0);
+            assert!((moving - f + c * v).abs() < 1e-3 * c * 0.01, "at {x} m moving: {moving} N");
+        }
+        assert_eq!(stop_force(x_max, c, 0.5 * x_max, 0.1, 1.0), 0.0);
+    }
+}
