@@ -133,4 +133,51 @@ mod tests {
         }
         assert_eq!(stop_force(x_max, c, 0.5 * x_max, 0.1, 1.0), 0.0);
     }
+
+    fn slope(f: impl Fn(f64) -> f64, y: f64, e: f64) -> f64 {
+        (f(y + e) - f(y - e)) / (2.0 * e)
+    }
+
+    /// Eq 5 off the stops, term by term: the value and each partial derivative against the
+    /// force balance written out here.
+    #[test]
+    fn the_spool_accelerates_by_its_force_balance_eq_5() {
+        let p = crate::interface::Parameters::default().spool;
+        let c = stop_damping(p.Mv);
+        let (pl, pb, ph, ff, x, v) = (0.3e6, 5e6, 0.6e6, -2.0, 0.3 * p.x_max, 0.05);
+        let a = |pl: f64, pb: f64, ph: f64, ff: f64, x: f64, v: f64| acceleration(&p, pl, pb, ph, ff, x, v, c, 1.0);
+        let expected = (pl * p.A1 + ph * p.A2 - pb * p.A2 - p.Bv * v - p.K * (x + p.x_v0) + ff) / p.Mv;
+        let value = a(pl, pb, ph, ff, x, v);
+        assert!((value - expected).abs() < 1e-12 * (pb * p.A2 / p.Mv), "{value} against {expected}");
+        let close = |got: f64, want: f64, what: &str| {
+            assert!((got - want).abs() < 1e-6 * want.abs(), "{what}: {got} against {want}");
+        };
+        close(slope(|v| a(pl, pb, ph, ff, x, v), v, 1e-3), -p.Bv / p.Mv, "d/dv");
+        close(slope(|q| a(q, pb, ph, ff, x, v), pl, 1e3), p.A1 / p.Mv, "d/dpL");
+        close(slope(|q| a(pl, q, ph, ff, x, v), pb, 1e3), -p.A2 / p.Mv, "d/dpb");
+        close(slope(|q| a(pl, pb, q, ff, x, v), ph, 1e3), p.A2 / p.Mv, "d/dph");
+        close(slope(|f| a(pl, pb, ph, f, x, v), ff, 1e-2), 1.0 / p.Mv, "d/dF");
+        close(slope(|y| a(pl, pb, ph, ff, y, v), x, 1e-8), -p.K / p.Mv, "d/dx");
+    }
+
+    /// One edge open wide in the turbulent range: its jet pulls it shut with Merritt's
+    /// `2·Cd·Cv·cos θ·A·Δp` (Merritt 1967, §4.7), `A = W·(u + xv)`, and it passes
+    /// `Cd·A·sqrt(2Δp/ρ)` (Eq 7).
+    #[test]
+    fn an_open_edge_passes_eq_7s_flow_and_feels_merritts_flow_force() {
+        let p = crate::interface::Parameters::default().spool;
+        let (rho, ps, pb, ph) = (850.0, 15e6, 5e6, 0.6e6);
+        let k = flow_force_coefficient(&p);
+        assert!((k - 2.0 * p.Cd * p.Cv * p.jet_angle.cos()).abs() < 1e-15, "k_f {k}");
+        for x in [0.5 * p.x_max, -0.5 * p.x_max] {
+            let m = metering(&p, k, rho, x, ps, pb, ph, 1.0);
+            let (area, dp, sign) =
+                if x > 0.0 { (p.W * (p.underlap + x), ps - pb, -1.0) } else { (p.W * (p.underlap - x), pb - ph, 1.0) };
+            let q = p.Cd * area * (2.0 * dp / rho).sqrt();
+            let flow = if x > 0.0 { m.supply_to_brake } else { m.brake_to_return };
+            assert!((flow - q).abs() < 1e-4 * q, "x {x}: {flow} against {q} m3/s");
+            let force = sign * 2.0 * p.Cd * p.Cv * p.jet_angle.cos() * area * dp;
+            assert!((m.flow_force - force).abs() < 1e-4 * force.abs(), "x {x}: {} against {force} N", m.flow_force);
+        }
+    }
 }
