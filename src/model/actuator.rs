@@ -104,3 +104,70 @@ impl PortActuator {
         self.q = (c - self.p) / self.impedance;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn slope(f: impl Fn(f64) -> f64, y: f64, e: f64) -> f64 {
+        (f(y + e) - f(y - e)) / (2.0 * e)
+    }
+
+    /// Eq 9 inside the stroke, term by term; the stroke ends push back; Eq 8's flow.
+    #[test]
+    fn the_piston_moves_by_eq_9_and_takes_eq_8s_flow() {
+        let p = Parameters::default().actuator;
+        let c = stop_damping(&p);
+        let (pb, fl, y, v) = (5e6, 100.0, 0.5 * p.y_max, 0.01);
+        let a = |pb: f64, fl: f64, y: f64, v: f64| acceleration(&p, pb, fl, y, v, c, 1.0);
+        let expected = (p.Ag * pb - fl - (p.Bg + p.B_seal) * v - p.Kg * y) / p.Mg;
+        assert!(
+            (a(pb, fl, y, v) - expected).abs() < 1e-12 * p.Ag * pb / p.Mg,
+            "{} against {expected}",
+            a(pb, fl, y, v)
+        );
+        let close = |got: f64, want: f64, what: &str| {
+            assert!((got - want).abs() < 1e-6 * want.abs(), "{what}: {got} against {want}");
+        };
+        close(slope(|q| a(q, fl, y, v), pb, 1e3), p.Ag / p.Mg, "d/dpb");
+        close(slope(|f| a(pb, f, y, v), fl, 1.0), -1.0 / p.Mg, "d/dF");
+        close(slope(|w| a(pb, fl, y, w), v, 1e-3), -(p.Bg + p.B_seal) / p.Mg, "d/dv");
+        if p.Kg > 0.0 {
+            close(slope(|z| a(pb, fl, z, v), y, 1e-6), -p.Kg / p.Mg, "d/dy");
+        }
+        assert!((c * c - 4.0 * STOP_STIFFNESS * p.Mg).abs() < 1e-12 * c * c);
+        for (y, push) in [(-1e-7, STOP_STIFFNESS * 1e-7), (p.y_max + 1e-7, -STOP_STIFFNESS * 1e-7)] {
+            let free = (p.Ag * pb - p.Kg * y) / p.Mg;
+            let contact = (acceleration(&p, pb, 0.0, y, 0.0, c, 1.0) - free) * p.Mg;
+            assert!((contact - push).abs() < 1e-3 * push.abs(), "at {y} m: {contact} against {push} N");
+        }
+        let q = consumed_flow(&p, pb, v);
+        assert!((q - (p.Ag * v + p.Cb * pb)).abs() < 1e-15 * q.abs());
+        assert!(consumed_flow(&p, pb, 0.0) > 0.0, "the leakage drains the chamber at rest");
+    }
+
+    /// Eq 9 at rest within the stroke, clamped at its ends; the port actuator settles there.
+    #[test]
+    fn at_rest_the_piston_balances_pressure_against_spring_and_load() {
+        let params = Parameters::default();
+        let p = &params.actuator;
+        let y = static_position(p, 3e6, 50.0);
+        if p.Kg > 0.0 {
+            assert!((p.Ag * 3e6 - 50.0 - p.Kg * y).abs() < 1e-9 * p.Ag * 3e6, "{y} m");
+        }
+        assert_eq!(static_position(p, -1e6, 0.0), 0.0);
+        assert_eq!(static_position(p, 1e12, 0.0), p.y_max);
+        // The port actuator facing a held wave: its chamber reaches the wave's pressure
+        // less the leakage's drop across the line impedance, and its piston that pressure's
+        // static position.
+        let zc = 4.2e10;
+        let mut act = PortActuator::new(&params, zc, 1e6);
+        for _ in 0..400 {
+            act.step(3e6, 1e-3);
+        }
+        let p_rest = 3e6 / (1.0 + zc * p.Cb);
+        assert!((act.p - p_rest).abs() < 1e-6 * p_rest, "chamber {} Pa against {p_rest}", act.p);
+        assert!((act.y - static_position(p, act.p, 0.0)).abs() < 1e-9, "piston {} m", act.y);
+        assert!((act.q - p.Cb * act.p).abs() < 1e-6 * p.Cb * act.p, "flow {} m3/s", act.q);
+    }
+}

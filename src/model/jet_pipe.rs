@@ -46,3 +46,48 @@ pub fn nozzle_flow(p: &JetPipeParameters, rho: f64, p_supply: f64, p_return: f64
     let area = std::f64::consts::FRAC_PI_4 * p.d_nozzle * p.d_nozzle;
     orifice(p.Cd_nozzle * area, p_supply - p_return, rho, 1e4)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::interface::Parameters;
+
+    /// Eq 3 at Table 1's supply pressure, `Qf = kq·r·θ − kc·pL`, and its scaling with the
+    /// supply: `kq ∝ √ps`, `kc ∝ 1/√ps`, the blocked pressure ∝ ps.
+    #[test]
+    fn the_pilot_stage_passes_eq_3s_flow_scaled_with_the_supply() {
+        let p = Parameters::default().jet_pipe;
+        let (th, pl) = (1e-5, 0.5e6);
+        let q = load_flow(&p, p.p_ref, th, pl);
+        let expected = p.kq * p.r * th - p.kc * pl;
+        assert!((q - expected).abs() < 1e-9 * (p.kq * p.r * th).abs(), "{q} against {expected}");
+        for ratio in [0.25, 2.0] {
+            let ps = ratio * p.p_ref;
+            let s = ratio.sqrt();
+            let q = load_flow(&p, ps, th, pl);
+            let expected = p.kq * s * p.r * th - p.kc / s * pl;
+            assert!((q - expected).abs() < 1e-9 * (p.kq * p.r * th).abs(), "ps {ps}: {q} against {expected}");
+            let blocked = blocked_pressure(&p, ps, th) / blocked_pressure(&p, p.p_ref, th);
+            assert!((blocked - ratio).abs() < 1e-9, "blocked pressure ratio {blocked} at {ratio} ps");
+        }
+        // Fully over one receiver: no more than the recovered share of the supply.
+        let full = blocked_pressure(&p, p.p_ref, 1.0);
+        assert!(full <= p.recovery * p.p_ref * (1.0 + 1e-12) && full > 0.99 * p.recovery * p.p_ref, "{full}");
+        assert_eq!(load_flow(&p, p.p_ref, -th, -pl), -load_flow(&p, p.p_ref, th, pl));
+    }
+
+    /// Eq 4 and Eq 16.
+    #[test]
+    fn the_pilot_chamber_and_the_nozzle() {
+        let p = Parameters::default().jet_pipe;
+        let (beta, q, a1, v) = (1.2e9, 2e-7, 3e-5, 0.004);
+        let rate = load_pressure_rate(&p, beta, q, a1, v);
+        assert!((rate - beta / p.Vcv * (q - a1 * v)).abs() < 1e-12 * rate.abs());
+        assert!(load_pressure_rate(&p, beta, 0.0, a1, v) < 0.0);
+        let (rho, dp): (f64, f64) = (850.0, 14.4e6);
+        let area = std::f64::consts::PI / 4.0 * p.d_nozzle * p.d_nozzle;
+        let expected = p.Cd_nozzle * area * (2.0 * dp / rho).sqrt();
+        let qs = nozzle_flow(&p, rho, dp + 0.6e6, 0.6e6);
+        assert!((qs - expected).abs() < 1e-6 * expected, "{qs} against {expected}");
+    }
+}

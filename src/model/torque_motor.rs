@@ -45,3 +45,56 @@ pub fn stop_damping(p: &TorqueMotorParameters) -> f64 {
 pub fn static_angle(p: &TorqueMotorParameters, current: f64, feedback_stiffness: f64) -> f64 {
     p.Kt * effective_current(p, current) / (p.Ka - p.Km + feedback_stiffness)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::interface::Parameters;
+
+    fn slope(f: impl Fn(f64) -> f64, y: f64, e: f64) -> f64 {
+        (f(y + e) - f(y - e)) / (2.0 * e)
+    }
+
+    /// Eq 1 into Eq 2 off the pole pieces and below saturation, term by term.
+    #[test]
+    fn the_armature_accelerates_by_eq_1_and_eq_2() {
+        let p = Parameters::default().torque_motor;
+        let c = stop_damping(&p);
+        let (i, th, om, tf) = (0.1 * p.i_max, 0.2 * p.theta_max, 3.0, 1e-3);
+        let a = |i: f64, th: f64, om: f64, tf: f64| acceleration(&p, i, th, om, tf, c, 1.0);
+        let expected = (p.Kt * effective_current(&p, i) + p.Km * th - p.Ba * om - p.Ka * th - tf) / p.Ja;
+        assert!(
+            (a(i, th, om, tf) - expected).abs() < 1e-12 * (p.Ka * th / p.Ja),
+            "{} against {expected}",
+            a(i, th, om, tf)
+        );
+        let close = |got: f64, want: f64, what: &str| {
+            assert!((got - want).abs() < 1e-6 * want.abs(), "{what}: {got} against {want}");
+        };
+        // Below a tenth of the rated current the magnetic circuit is linear (Eq 1).
+        close(slope(|i| a(i, th, om, tf), i, 1e-6), p.Kt / p.Ja, "d/di");
+        close(slope(|t| a(i, t, om, tf), th, 1e-7), (p.Km - p.Ka) / p.Ja, "d/dtheta");
+        close(slope(|w| a(i, th, w, tf), om, 1e-3), -p.Ba / p.Ja, "d/domega");
+        close(slope(|f| a(i, th, om, f), tf, 1e-5), -1.0 / p.Ja, "d/dT_fb");
+        // At rest at the static angle nothing moves.
+        let th0 = static_angle(&p, i, 0.0);
+        assert!(a(i, th0, 0.0, 0.0).abs() < 1e-9 * (p.Ka * th0 / p.Ja).abs());
+        // Saturation: within 0.1 % of linear at the rated current's half, bounded at 1.5 i_max.
+        assert!((effective_current(&p, 0.5 * p.i_max) / (0.5 * p.i_max) - 1.0).abs() < 1e-3);
+        assert!(effective_current(&p, 100.0 * p.i_max) <= 1.5 * p.i_max);
+        assert_eq!(effective_current(&p, -0.3 * p.i_max), -effective_current(&p, 0.3 * p.i_max));
+    }
+
+    /// The pole pieces: critically damped, pushing back with their stiffness.
+    #[test]
+    fn the_pole_pieces_stop_the_armature() {
+        let p = Parameters::default().torque_motor;
+        let c = stop_damping(&p);
+        assert!((c * c - 4.0 * STOP_STIFFNESS * p.Ja).abs() < 1e-12 * c * c);
+        for (th, push) in [(p.theta_max + 1e-5, -STOP_STIFFNESS * 1e-5), (-p.theta_max - 1e-5, STOP_STIFFNESS * 1e-5)] {
+            let free = (p.Km - p.Ka) * th / p.Ja;
+            let contact = (acceleration(&p, 0.0, th, 0.0, 0.0, c, 1.0) - free) * p.Ja;
+            assert!((contact - push).abs() < 1e-3 * push.abs(), "at {th} rad: {contact} against {push}");
+        }
+    }
+}
