@@ -128,3 +128,65 @@ impl Line {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::interface::Parameters;
+
+    /// The nodes share the line's volume (half a segment at each end) plus what the ends
+    /// connect; friction is Hagen-Poiseuille's at small flows and Blasius' at large ones.
+    #[test]
+    fn the_nodes_hold_the_lines_volume_and_the_wall_friction_is_poiseuille_then_blasius() {
+        let (d, length, v0, v1) = (6e-3, 2.0, 3e-6, 5e-6);
+        let line = Line::new(4, d, length, v0, v1);
+        let total: f64 = line.node_volume.iter().sum();
+        let pipe = std::f64::consts::PI / 4.0 * d * d * length;
+        assert!((total - (pipe + v0 + v1)).abs() < 1e-15, "{total} against {}", pipe + v0 + v1);
+        assert!((line.volume() - pipe).abs() < 1e-18);
+        assert!(
+            (line.node_volume[1] - pipe / 4.0).abs() < 1e-18 && (line.node_volume[0] - v0 - pipe / 8.0).abs() < 1e-18
+        );
+        let (rho, nu) = (850.0, 1.4e-5);
+        let mu = rho * nu;
+        let q = 1e-8; // Re about 0.13
+        let poiseuille = 128.0 * mu * line.l_seg * q / (std::f64::consts::PI * d.powi(4));
+        assert!((line.friction(q, rho, nu) - poiseuille).abs() < 1e-6 * poiseuille, "laminar");
+        assert!((line.friction_resistance(q, rho, nu) - poiseuille / q).abs() < 1e-6 * poiseuille / q);
+        assert_eq!(line.friction(-q, rho, nu), -line.friction(q, rho, nu));
+        let v = 1e5 * nu / d; // Re = 1e5
+        let q = v * line.area;
+        let blasius = 0.316 * 1e5f64.powf(-0.25) * line.l_seg / d * rho * v * v / 2.0;
+        assert!(
+            (line.friction(q, rho, nu) - blasius).abs() < 1e-5 * blasius,
+            "{} against {blasius}",
+            line.friction(q, rho, nu)
+        );
+    }
+
+    /// Each segment's flow is driven by its pressure difference less friction over its
+    /// inertance `ρ·l/A`; each node's pressure by its net inflow over its capacitance.
+    #[test]
+    fn segments_accelerate_by_their_pressure_drop_and_nodes_fill_by_their_net_inflow() {
+        let params = Parameters::default();
+        let oil = Oil::new(&params.oil);
+        let (rho, nu) = (params.oil.rho, params.oil.nu);
+        let line = Line::new(3, 6e-3, 1.5, 2e-6, 4e-6);
+        let p = [5e6, 4.9e6, 4.95e6, 4.7e6];
+        let q = [2e-5, -1e-5, 3e-5];
+        let (q_in, q_out) = (2.5e-5, 1e-6);
+        let (mut dp, mut dq) = ([0.0; 4], [0.0; 3]);
+        line.rates(&oil, rho, nu, &p, &q, q_in, q_out, &mut dp, &mut dq);
+        let inertance = rho * line.l_seg / line.area;
+        for k in 0..3 {
+            let expected = (p[k] - p[k + 1] - line.friction(q[k], rho, nu)) / inertance;
+            assert!((dq[k] - expected).abs() < 1e-9 * expected.abs(), "segment {k}: {} against {expected}", dq[k]);
+        }
+        let inflows = [q_in, q[0], q[1], q[2]];
+        let outflows = [q[0], q[1], q[2], q_out];
+        for k in 0..4 {
+            let expected = oil.bulk_modulus(p[k]) / line.node_volume[k] * (inflows[k] - outflows[k]);
+            assert!((dp[k] - expected).abs() < 1e-9 * expected.abs(), "node {k}: {} against {expected}", dp[k]);
+        }
+    }
+}
