@@ -96,5 +96,19 @@ mod tests {
             let contact = (acceleration(&p, 0.0, th, 0.0, 0.0, c, 1.0) - free) * p.Ja;
             assert!((contact - push).abs() < 1e-3 * push.abs(), "at {th} rad: {contact} against {push}");
         }
+        // Against 0.1 N·m, more than the saturated motor's 1.5·Kt·i_max, the armature
+        // stays within 1 % of the gap beyond the pole piece (static balance by bisection).
+        let torque = 0.1;
+        assert!(torque > 1.5 * p.Kt * p.i_max);
+        let (mut lo, mut hi) = (p.theta_max, 2.0 * p.theta_max);
+        for _ in 0..100 {
+            let mid = 0.5 * (lo + hi);
+            if acceleration(&p, 0.0, mid, 0.0, -torque, c, 1.0) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        assert!(lo - p.theta_max < 0.01 * p.theta_max, "{} rad beyond the pole piece", lo - p.theta_max);
     }
 }
