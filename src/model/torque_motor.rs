@@ -76,9 +76,12 @@ mod tests {
         close(slope(|t| a(i, t, om, tf), th, 1e-7), (p.Km - p.Ka) / p.Ja, "d/dtheta");
         close(slope(|w| a(i, th, w, tf), om, 1e-3), -p.Ba / p.Ja, "d/domega");
         close(slope(|f| a(i, th, om, f), tf, 1e-5), -1.0 / p.Ja, "d/dT_fb");
-        // At rest at the static angle nothing moves.
-        let th0 = static_angle(&p, i, 0.0);
-        assert!(a(i, th0, 0.0, 0.0).abs() < 1e-9 * (p.Ka * th0 / p.Ja).abs());
+        // At rest at the static angle nothing moves, with and without a feedback spring
+        // (the prototype's, Eq 17: its torque k·θ).
+        for k in [0.0, 4.0] {
+            let th0 = static_angle(&p, i, k);
+            assert!(a(i, th0, 0.0, k * th0).abs() < 1e-9 * (p.Ka * th0 / p.Ja).abs(), "feedback {k}");
+        }
         // Saturation: within 0.1 % of linear at the rated current's half, bounded at 1.5 i_max.
         assert!((effective_current(&p, 0.5 * p.i_max) / (0.5 * p.i_max) - 1.0).abs() < 1e-3);
         assert!(effective_current(&p, 100.0 * p.i_max) <= 1.5 * p.i_max);
