@@ -52,3 +52,44 @@ pub fn acceleration(
     let springs = p.Kfg * (p.r_f * theta + x) + 2.0 * p.Kc * x;
     (hydraulic - springs - p.Bc * v + stop_force(spool.x_max, stop_damping, x, v, smoothing)) / p.Mc
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::interface::Parameters;
+
+    fn slope(f: impl Fn(f64) -> f64, y: f64, e: f64) -> f64 {
+        (f(y + e) - f(y - e)) / (2.0 * e)
+    }
+
+    /// Eq 17 as reconstructed (module docs), term by term off the stops, and the
+    /// feedback spring's torque on the armature.
+    #[test]
+    fn the_prototype_spool_accelerates_by_eq_17() {
+        let params = Parameters::default();
+        let (p, s) = (&params.prototype, &params.spool);
+        let c = crate::model::spool::stop_damping(p.Mc);
+        let (pl, pb, ph, ff, th, x, v) = (0.3e6, 5e6, 0.6e6, -2.0, 1e-3, 0.3 * s.x_max, 0.05);
+        let a = |pl: f64, pb: f64, ph: f64, ff: f64, th: f64, x: f64, v: f64| {
+            acceleration(p, s, pl, pb, ph, ff, th, x, v, c, 1.0)
+        };
+        let expected =
+            (s.A1 * pl - (pb - ph) * p.Ac + p.A_h * ph - p.Kfg * (p.r_f * th + x) - 2.0 * p.Kc * x - p.Bc * v + ff)
+                / p.Mc;
+        let value = a(pl, pb, ph, ff, th, x, v);
+        assert!((value - expected).abs() < 1e-12 * pb * p.Ac / p.Mc, "{value} against {expected}");
+        let close = |got: f64, want: f64, what: &str| {
+            assert!((got - want).abs() < 1e-6 * want.abs(), "{what}: {got} against {want}");
+        };
+        close(slope(|q| a(q, pb, ph, ff, th, x, v), pl, 1e3), s.A1 / p.Mc, "d/dpL");
+        close(slope(|q| a(pl, q, ph, ff, th, x, v), pb, 1e3), -p.Ac / p.Mc, "d/dpb");
+        close(slope(|q| a(pl, pb, q, ff, th, x, v), ph, 1e3), (p.Ac + p.A_h) / p.Mc, "d/dph");
+        close(slope(|f| a(pl, pb, ph, f, th, x, v), ff, 1e-2), 1.0 / p.Mc, "d/dF");
+        close(slope(|t| a(pl, pb, ph, ff, t, x, v), th, 1e-6), -p.Kfg * p.r_f / p.Mc, "d/dtheta");
+        close(slope(|y| a(pl, pb, ph, ff, th, y, v), x, 1e-8), -(p.Kfg + 2.0 * p.Kc) / p.Mc, "d/dx");
+        close(slope(|w| a(pl, pb, ph, ff, th, x, w), v, 1e-3), -p.Bc / p.Mc, "d/dv");
+        let torque = feedback_torque(p, th, x);
+        assert!((torque - p.Kfg * p.r_f * (p.r_f * th + x)).abs() < 1e-15 * torque.abs().max(1e-12));
+        assert!(feedback_torque(p, th, 0.0) > 0.0 && feedback_torque(p, 0.0, x) > 0.0, "it opposes both");
+    }
+}
