@@ -76,6 +76,26 @@ mod tests {
         assert_eq!(load_flow(&p, p.p_ref, -th, -pl), -load_flow(&p, p.p_ref, th, pl));
     }
 
+    /// A collapsing supply: below 2 % of `p_ref` the coefficients stop scaling (`kc` stays
+    /// finite), through a corner 1 % of that floor wide.
+    #[test]
+    fn the_coefficients_stop_scaling_below_the_supply_floor() {
+        let p = Parameters::default().jet_pipe;
+        let floor = 0.02 * p.p_ref;
+        let kc_at = |ps: f64| -load_flow(&p, ps, 0.0, 1.0);
+        // At the floor itself the corner adds a quarter of its width (`pos(0, w) = w/4`).
+        let at_floor = p.kc / (1.0025 * floor / p.p_ref).sqrt();
+        assert!((kc_at(floor) - at_floor).abs() < 1e-9 * at_floor, "{} against {at_floor}", kc_at(floor));
+        // Below it (beyond the corner), the floor's value; above, the plain scaling.
+        let below = p.kc / (0.02f64).sqrt();
+        for ps in [0.0, -1e6] {
+            assert!((kc_at(ps) - below).abs() < 1e-12 * below, "ps {ps}: {} against {below}", kc_at(ps));
+        }
+        let above = p.kc / (0.1f64).sqrt();
+        assert!((kc_at(0.1 * p.p_ref) - above).abs() < 1e-6 * above);
+        assert!(load_flow(&p, 0.0, 1e-3, 0.0).abs() <= 1e-20, "no supply, no drive");
+    }
+
     /// Eq 4 and Eq 16.
     #[test]
     fn the_pilot_chamber_and_the_nozzle() {

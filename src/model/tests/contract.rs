@@ -115,3 +115,17 @@ fn the_declared_structure_factors_without_a_dense_fallback() {
     assert!(stats.lu_factorizations > 10, "{stats:?}");
     assert_eq!(stats.dense_fallbacks, 0, "{stats:?}");
 }
+
+#[test]
+fn the_work_of_an_equilibrium_is_reported_in_its_own_words() {
+    let work = crate::model::equilibrium::EquilibriumWork {
+        newton_iterations: 7,
+        residual_evaluations: 123,
+        settle_steps: 45,
+        settled_for: 2.0,
+    };
+    assert_eq!(
+        work.to_string(),
+        "work: 7 Newton iterations, 123 residuals, 45 integrator steps settling for 2.000e0 s"
+    );
+}

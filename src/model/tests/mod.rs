@@ -136,6 +136,9 @@ fn equilibrium_matches_the_analytic_steady_state() {
             // Armature and pilot (Eq 1-4 at rest): exact up to the solver-free Newton residual
             // (measured 3.9e-16 at most).
             if valve == ValveType::Tsbpsv {
+                // The analytic state is Eq 18 with xv = 0 (written out here).
+                let eq18 = s.p_return + (p.spool.A1 * s.p_pilot - p.spool.K * p.spool.x_v0) / p.spool.A2;
+                assert!(rel(s.p_brake, eq18) < 1e-14, "analytic pb {} vs Eq 18 {eq18}", s.p_brake);
                 assert!(rel(o.theta, s.theta) < 4e-15, "theta {} vs {}", o.theta, s.theta);
                 assert!(rel(o.p_pilot, s.p_pilot) < 4e-15, "pL {} vs {}", o.p_pilot, s.p_pilot);
                 // Eq 18 at rest, corrected for leakage: the spool sits off null by the
@@ -153,6 +156,9 @@ fn equilibrium_matches_the_analytic_steady_state() {
                 assert!(rel(o.Q_brake, p.actuator.Cb * o.p_brake) < 4e-15);
             } else {
                 let q = &p.prototype;
+                // The analytic state is Eq 19 with xc = 0 (written out here).
+                let eq19 = s.p_return + (p.spool.A1 * s.p_pilot + q.A_h * s.p_return - q.Kfg * q.r_f * s.theta) / q.Ac;
+                assert!(rel(s.p_brake, eq19) < 1e-14, "analytic pb {} vs Eq 19 {eq19}", s.p_brake);
                 // The feedback spring's torque of the off-null spool shifts θ slightly
                 // (measured 4.6e-4 at 10 mA to 1.14e-3 at 40 mA).
                 assert!(rel(o.theta, s.theta) < 1.2e-2, "prototype theta {} vs {}", o.theta, s.theta);
