@@ -154,6 +154,24 @@ mod tests {
         assert!(((moving - resting) * p.Mj - (c + p.Bj) * 0.01).abs() < 0.01 * c * 0.01, "seat damping");
     }
 
+    /// Eq 11, the frustum between cone and seat, and Eq 10 through it.
+    #[test]
+    fn the_cone_opens_eq_11s_area_and_passes_eq_10s_flow() {
+        let p = Parameters::default().relief_valve;
+        let (sa, ca) = p.alpha.sin_cos();
+        let x = 0.5 * p.x_max;
+        let area = std::f64::consts::PI * (p.D - x * sa * ca) * x * sa;
+        let got = flow_area(&p, cone_angle(&p), x, 1.0);
+        assert!((got - area).abs() < 1e-12 * area, "{got} against {area} m2");
+        assert_eq!(flow_area(&p, cone_angle(&p), -1e-6, 1.0), 0.0, "seated");
+        let (rho, dp): (f64, f64) = (850.0, 0.6e6);
+        let q = cone_flow(&p, cone_angle(&p), rho, x, dp, 1.0);
+        // Turbulent, with the orifice law's laminar blend below dp_tr (Eq 10 regularised).
+        let expected = p.Cdj * area * (2.0 / rho).sqrt() * dp / (dp * dp + p.dp_tr * p.dp_tr).sqrt().sqrt();
+        assert!((q - expected).abs() < 1e-12 * expected, "{q} against {expected} m3/s");
+        assert!((q / (p.Cdj * area * (2.0 * dp / rho).sqrt()) - 1.0).abs() < 1e-3, "turbulent at 0.6 MPa");
+    }
+
     /// The preload solves Eq 13 at rest (`pcj = ph = p_set`) at the lift that passes the
     /// quiescent flow by Eq 10-11; no preload for a flow the lift limit cannot pass.
     #[test]

@@ -129,3 +129,46 @@ fn the_work_of_an_equilibrium_is_reported_in_its_own_words() {
         "work: 7 Newton iterations, 123 residuals, 45 integrator steps settling for 2.000e0 s"
     );
 }
+
+/// From a state near it, Newton alone finds the same equilibrium; from a state it cannot
+/// reach within the budget, it says why.
+#[test]
+fn an_equilibrium_from_a_nearby_state_is_the_same_one() {
+    let v = Valve::new(Parameters::default()).unwrap();
+    let u = inputs(0.02, 15e6);
+    let x = v.equilibrium(&u).unwrap();
+    let near: Vec<f64> = x.iter().zip(v.nominal()).map(|(x, n)| x + 1e-4 * n).collect();
+    let again = v.equilibrium_from(near, &u).unwrap();
+    assert_eq!(again.len(), x.len());
+    for (i, (a, b)) in again.iter().zip(&x).enumerate() {
+        assert!((a - b).abs() < 1e-7 * v.nominal()[i], "state {i}: {a} against {b}");
+    }
+    let far = vec![1e300; x.len()];
+    let e = v.equilibrium_from(far, &u).unwrap_err();
+    assert!(e.0.starts_with("equilibrium: Newton "), "{}", e.0);
+}
+
+/// A budget too small for the search: the error names the inputs, both Newton attempts
+/// and the settling, and reports the work as `EquilibriumWork` counts it.
+#[test]
+fn an_equilibrium_search_out_of_budget_says_what_it_did() {
+    use crate::model::EquilibriumBudget;
+    let v = Valve::new(Parameters::default()).unwrap();
+    let u = inputs(0.02, 15e6);
+    let (_, full) = v.equilibrium_with_work(&u, &crate::model::EQUILIBRIUM_BUDGET);
+    assert!(full.newton_iterations > 2, "{full}");
+    let budget = EquilibriumBudget { newton_iterations: 2, settle_steps: 3 };
+    let (result, work) = v.equilibrium_with_work(&u, &budget);
+    let message = result.unwrap_err().0;
+    assert_eq!(work.newton_iterations, 2, "{work}");
+    assert!(work.residual_evaluations > 2 && work.settle_steps >= 1 && work.settle_steps <= 3, "{work}");
+    for part in [
+        "equilibrium not found at current = 0.02 A, p_supply = 15000000 Pa, F_load = 0 N",
+        "Newton from the analytic estimate stopped after 2 iterations: the budget of 2 Newton iterations is used up",
+        "largest in der(",
+        "settling",
+    ] {
+        assert!(message.contains(part), "{part:?} not in {message}");
+    }
+    assert!(message.ends_with(&format!("[{work}]")), "{message}");
+}
