@@ -154,6 +154,16 @@ mod tests {
         assert!(((moving - resting) * p.Mj - (c + p.Bj) * 0.01).abs() < 0.01 * c * 0.01, "seat damping");
     }
 
+    /// Eq 15: the damping orifice is a Hagen-Poiseuille capillary.
+    #[test]
+    fn the_damping_orifice_conducts_as_a_capillary_eq_15() {
+        let p = Parameters::default().relief_valve;
+        let mu = 850.0 * 1.4e-5;
+        let expected = std::f64::consts::PI * p.delta.powi(4) / (128.0 * mu * p.l);
+        let got = damping_conductance(&p, mu);
+        assert!((got - expected).abs() < 1e-12 * expected, "{got} against {expected}");
+    }
+
     /// Eq 11, the frustum between cone and seat, and Eq 10 through it.
     #[test]
     fn the_cone_opens_eq_11s_area_and_passes_eq_10s_flow() {
