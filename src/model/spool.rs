@@ -179,5 +179,14 @@ mod tests {
             let force = sign * 2.0 * p.Cd * p.Cv * p.jet_angle.cos() * area * dp;
             assert!((m.flow_force - force).abs() < 1e-4 * force.abs(), "x {x}: {} against {force} N", m.flow_force);
         }
+        // In the laminar range the jet's momentum vanishes: the drop that drives it falls
+        // off as dp²/dp_tr (`edge`), so the pull does.
+        let x = 0.5 * p.x_max;
+        let dp = 0.01 * p.dp_tr;
+        let m = metering(&p, k, rho, x, pb + dp, pb, ph, 1.0);
+        let area = p.W * (p.underlap + x);
+        let laminar = -k * area * dp * dp / (dp * dp + p.dp_tr * p.dp_tr).sqrt();
+        assert!((m.flow_force - laminar).abs() < 1e-6 * laminar.abs() + 1e-12, "{} against {laminar} N", m.flow_force);
+        assert!(m.flow_force.abs() < 0.02 * k * area * dp, "laminar pull {} N", m.flow_force);
     }
 }
