@@ -172,3 +172,43 @@ fn an_equilibrium_search_out_of_budget_says_what_it_did() {
     }
     assert!(message.ends_with(&format!("[{work}]")), "{message}");
 }
+
+/// Beyond the rated current, in either direction, the importer is told that the torque
+/// motor saturates; within it, nothing is said.
+#[test]
+fn a_current_beyond_the_rated_one_is_warned_about() {
+    let v = Valve::new(Parameters::default()).unwrap();
+    let i_max = v.params.torque_motor.i_max;
+    for current in [0.0, 0.5 * i_max, i_max, -i_max] {
+        assert_eq!(v.input_warning(&inputs(current, 15e6)), None, "{current} A");
+    }
+    for current in [1.01 * i_max, -1.5 * i_max] {
+        let w = v.input_warning(&inputs(current, 15e6)).expect("a warning");
+        assert_eq!(
+            w,
+            format!("current = {current} A exceeds the rated current torque_motor.i_max = {i_max} A: the torque motor saturates")
+        );
+    }
+}
+
+/// The solver settings are the parameters' (at least one step).
+#[test]
+fn the_solver_settings_are_the_parameters() {
+    use crate::interface::CommunicationPoints;
+    let mut p = Parameters::default();
+    p.solver.rtol = 3e-7;
+    p.solver.max_steps = 0;
+    p.solver.communication_points = CommunicationPoints::Land;
+    // Refused by the parameter's bounds, or taken as one step.
+    match Valve::new(p.clone()) {
+        Ok(v) => assert_eq!(v.solver_settings().max_steps, 1),
+        Err(e) => assert!(e.0.contains("solver.max_steps"), "{}", e.0),
+    }
+    p.solver.max_steps = 1;
+    let s = Valve::new(p.clone()).unwrap().solver_settings();
+    assert_eq!((s.rtol, s.max_steps, s.land_on_communication_points), (3e-7, 1, true));
+    p.solver.max_steps = 500;
+    p.solver.communication_points = CommunicationPoints::Interpolate;
+    let s = Valve::new(p).unwrap().solver_settings();
+    assert_eq!((s.rtol, s.max_steps, s.land_on_communication_points), (3e-7, 500, false));
+}
