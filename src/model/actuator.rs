@@ -161,6 +161,14 @@ mod tests {
         // less the leakage's drop across the line impedance, and its piston that pressure's
         // static position.
         let zc = 4.2e10;
+        // Its sub-steps of 25 µs: one call of 1 ms is two of 0.5 ms, bit for bit, and
+        // 1 ms is not enough to fill the chamber through the line's impedance.
+        let (mut one, mut two) = (PortActuator::new(&params, zc, 1e6), PortActuator::new(&params, zc, 1e6));
+        one.step(3e6, 1e-3);
+        two.step(3e6, 5e-4);
+        two.step(3e6, 5e-4);
+        assert_eq!((one.p, one.y, one.v, one.q), (two.p, two.y, two.v, two.q));
+        assert!(one.p > 1e6 && one.p < 2.9e6, "after 1 ms: {} Pa", one.p);
         let mut act = PortActuator::new(&params, zc, 1e6);
         for _ in 0..400 {
             act.step(3e6, 1e-3);
