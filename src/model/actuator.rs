@@ -156,6 +156,9 @@ mod tests {
             assert!((p.Ag * 3e6 - 50.0 - p.Kg * y).abs() < 1e-9 * p.Ag * 3e6, "{y} m");
         }
         assert_eq!(static_position(p, -1e6, 0.0), 0.0);
+        // Without a load spring (Kg = 0, the brake's own model on the rig) it rests at 0.
+        let springless = ActuatorParameters { Kg: 0.0, ..p.clone() };
+        assert_eq!(static_position(&springless, 3e6, 0.0), 0.0);
         assert_eq!(static_position(p, 1e12, 0.0), p.y_max);
         // The port actuator facing a held wave: its chamber reaches the wave's pressure
         // less the leakage's drop across the line impedance, and its piston that pressure's

@@ -142,6 +142,7 @@ mod tests {
     fn the_seat_and_the_limit_slot_push_the_cone_back() {
         let p = Parameters::default().relief_valve;
         let c = stop_damping(&p);
+        assert!((c * c - 4.0 * STOP_STIFFNESS * p.Mj).abs() < 1e-12 * c * c, "critically damped: {c}");
         let free = |x: f64| (-p.Kj * (x + 2e-3) - p.ks * x.max(0.0) * 0.7e6) / p.Mj;
         for (x, push) in [(-1e-6, STOP_STIFFNESS * 1e-6), (p.x_max + 1e-6, -STOP_STIFFNESS * 1e-6)] {
             let a = acceleration(&p, 2e-3, 0.7e6, 0.0, x, 0.0, c, 1.0);
