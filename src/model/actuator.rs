@@ -108,10 +108,7 @@ impl PortActuator {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn slope(f: impl Fn(f64) -> f64, y: f64, e: f64) -> f64 {
-        (f(y + e) - f(y - e)) / (2.0 * e)
-    }
+    use crate::model::test_support::{close, slope};
 
     /// Eq 9 inside the stroke, term by term; the stroke ends push back; Eq 8's flow.
     #[test]
@@ -126,9 +123,6 @@ mod tests {
             "{} against {expected}",
             a(pb, fl, y, v)
         );
-        let close = |got: f64, want: f64, what: &str| {
-            assert!((got - want).abs() < 1e-6 * want.abs(), "{what}: {got} against {want}");
-        };
         close(slope(|q| a(q, fl, y, v), pb, 1e3), p.Ag / p.Mg, "d/dpb");
         close(slope(|f| a(pb, f, y, v), fl, 1.0), -1.0 / p.Mg, "d/dF");
         close(slope(|w| a(pb, fl, y, w), v, 1e-3), -(p.Bg + p.B_seal) / p.Mg, "d/dv");

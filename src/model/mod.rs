@@ -33,6 +33,8 @@ mod equilibrium;
 mod layout;
 mod structure;
 #[cfg(test)]
+mod test_support;
+#[cfg(test)]
 mod tests;
 
 pub use equilibrium::{EquilibriumBudget, EquilibriumWork, EQUILIBRIUM_BUDGET};

@@ -57,10 +57,7 @@ pub fn acceleration(
 mod tests {
     use super::*;
     use crate::interface::Parameters;
-
-    fn slope(f: impl Fn(f64) -> f64, y: f64, e: f64) -> f64 {
-        (f(y + e) - f(y - e)) / (2.0 * e)
-    }
+    use crate::model::test_support::{close, slope};
 
     /// Eq 17 as reconstructed (module docs), term by term off the stops, and the
     /// feedback spring's torque on the armature.
@@ -78,9 +75,6 @@ mod tests {
                 / p.Mc;
         let value = a(pl, pb, ph, ff, th, x, v);
         assert!((value - expected).abs() < 1e-12 * pb * p.Ac / p.Mc, "{value} against {expected}");
-        let close = |got: f64, want: f64, what: &str| {
-            assert!((got - want).abs() < 1e-6 * want.abs(), "{what}: {got} against {want}");
-        };
         close(slope(|q| a(q, pb, ph, ff, th, x, v), pl, 1e3), s.A1 / p.Mc, "d/dpL");
         close(slope(|q| a(pl, q, ph, ff, th, x, v), pb, 1e3), -p.Ac / p.Mc, "d/dpb");
         close(slope(|q| a(pl, pb, q, ff, th, x, v), ph, 1e3), (p.Ac + p.A_h) / p.Mc, "d/dph");

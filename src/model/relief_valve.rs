@@ -107,11 +107,7 @@ pub fn preload_for(p: &ReliefValveParameters, rho: f64, q: f64, smoothing: f64) 
 mod tests {
     use super::*;
     use crate::interface::Parameters;
-
-    /// `f(y + e) - f(y - e)) / 2e`.
-    fn slope(f: impl Fn(f64) -> f64, y: f64, e: f64) -> f64 {
-        (f(y + e) - f(y - e)) / (2.0 * e)
-    }
+    use crate::model::test_support::{close, slope};
 
     /// Eq 13 off the stops, term by term: the value and each partial derivative against
     /// the force balance written out here.
@@ -127,9 +123,6 @@ mod tests {
             (value - expected).abs() < 1e-12 * expected.abs().max(p_cj * p.Aj / p.Mj),
             "{value} against {expected}"
         );
-        let close = |got: f64, want: f64, what: &str| {
-            assert!((got - want).abs() < 1e-6 * want.abs(), "{what}: {got} against {want}");
-        };
         close(slope(|v| a(p_in, p_cj, x, v), v, 1e-3), -p.Bj / p.Mj, "d/dv");
         close(slope(|q| a(p_in, q, x, v), p_cj, 1e3), p.Aj / p.Mj, "d/dpcj");
         close(slope(|q| a(q, p_cj, x, v), p_in, 1e3), -p.ks * x / p.Mj, "d/dph");

@@ -113,6 +113,7 @@ fn edge(cd_a: f64, dp: f64, rho: f64, dp_tr: f64) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::test_support::{close, slope};
 
     /// The end stops are critically damped springs: `c² = 4·k·m`, and 1 µm beyond either
     /// end the spool is pushed back by the stiffness alone when at rest.
@@ -134,10 +135,6 @@ mod tests {
         assert_eq!(stop_force(x_max, c, 0.5 * x_max, 0.1, 1.0), 0.0);
     }
 
-    fn slope(f: impl Fn(f64) -> f64, y: f64, e: f64) -> f64 {
-        (f(y + e) - f(y - e)) / (2.0 * e)
-    }
-
     /// Eq 5 off the stops, term by term: the value and each partial derivative against the
     /// force balance written out here.
     #[test]
@@ -149,9 +146,6 @@ mod tests {
         let expected = (pl * p.A1 + ph * p.A2 - pb * p.A2 - p.Bv * v - p.K * (x + p.x_v0) + ff) / p.Mv;
         let value = a(pl, pb, ph, ff, x, v);
         assert!((value - expected).abs() < 1e-12 * (pb * p.A2 / p.Mv), "{value} against {expected}");
-        let close = |got: f64, want: f64, what: &str| {
-            assert!((got - want).abs() < 1e-6 * want.abs(), "{what}: {got} against {want}");
-        };
         close(slope(|v| a(pl, pb, ph, ff, x, v), v, 1e-3), -p.Bv / p.Mv, "d/dv");
         close(slope(|q| a(q, pb, ph, ff, x, v), pl, 1e3), p.A1 / p.Mv, "d/dpL");
         close(slope(|q| a(pl, q, ph, ff, x, v), pb, 1e3), -p.A2 / p.Mv, "d/dpb");

@@ -50,10 +50,7 @@ pub fn static_angle(p: &TorqueMotorParameters, current: f64, feedback_stiffness:
 mod tests {
     use super::*;
     use crate::interface::Parameters;
-
-    fn slope(f: impl Fn(f64) -> f64, y: f64, e: f64) -> f64 {
-        (f(y + e) - f(y - e)) / (2.0 * e)
-    }
+    use crate::model::test_support::{close, slope};
 
     /// Eq 1 into Eq 2 off the pole pieces and below saturation, term by term.
     #[test]
@@ -68,9 +65,6 @@ mod tests {
             "{} against {expected}",
             a(i, th, om, tf)
         );
-        let close = |got: f64, want: f64, what: &str| {
-            assert!((got - want).abs() < 1e-6 * want.abs(), "{what}: {got} against {want}");
-        };
         // Below a tenth of the rated current the magnetic circuit is linear (Eq 1).
         close(slope(|i| a(i, th, om, tf), i, 1e-6), p.Kt / p.Ja, "d/di");
         close(slope(|t| a(i, t, om, tf), th, 1e-7), (p.Km - p.Ka) / p.Ja, "d/dtheta");

@@ -86,11 +86,11 @@ fn the_port_answers_the_arriving_wave_through_the_lines_impedance() {
 fn tunable_parameters_retune_and_the_layout_does_not() {
     let v = Valve::new(Parameters::default()).unwrap();
     let base = Parameters::default();
-    let changes: [(&str, Box<dyn Fn(&mut Parameters)>); 4] = [
-        ("valve", Box::new(|p| p.valve = ValveType::Prototype)),
-        ("load", Box::new(|p| p.load = LoadType::Port)),
-        ("brake_line.segments", Box::new(|p| p.brake_line.segments += 1)),
-        ("return_line.segments", Box::new(|p| p.return_line.segments += 1)),
+    let changes: [(&str, fn(&mut Parameters)); 4] = [
+        ("valve", |p| p.valve = ValveType::Prototype),
+        ("load", |p| p.load = LoadType::Port),
+        ("brake_line.segments", |p| p.brake_line.segments += 1),
+        ("return_line.segments", |p| p.return_line.segments += 1),
     ];
     for (name, change) in changes {
         let mut p = base.clone();
