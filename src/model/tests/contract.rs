@@ -86,7 +86,8 @@ fn the_port_answers_the_arriving_wave_through_the_lines_impedance() {
 fn tunable_parameters_retune_and_the_layout_does_not() {
     let v = Valve::new(Parameters::default()).unwrap();
     let base = Parameters::default();
-    let changes: [(&str, fn(&mut Parameters)); 4] = [
+    type Change = fn(&mut Parameters);
+    let changes: [(&str, Change); 4] = [
         ("valve", |p| p.valve = ValveType::Prototype),
         ("load", |p| p.load = LoadType::Port),
         ("brake_line.segments", |p| p.brake_line.segments += 1),
