@@ -192,7 +192,7 @@ fn a_current_beyond_the_rated_one_is_warned_about() {
     }
 }
 
-/// The solver settings are the parameters' (at least one step).
+/// The solver settings are the parameters'.
 #[test]
 fn the_solver_settings_are_the_parameters() {
     use crate::interface::CommunicationPoints;
@@ -200,11 +200,9 @@ fn the_solver_settings_are_the_parameters() {
     p.solver.rtol = 3e-7;
     p.solver.max_steps = 0;
     p.solver.communication_points = CommunicationPoints::Land;
-    // Refused by the parameter's bounds, or taken as one step.
-    match Valve::new(p.clone()) {
-        Ok(v) => assert_eq!(v.solver_settings().max_steps, 1),
-        Err(e) => assert!(e.0.contains("solver.max_steps"), "{}", e.0),
-    }
+    // Below the parameter's bound (min 1): refused with its name.
+    let e = Valve::new(p.clone()).unwrap_err();
+    assert!(e.0.contains("solver.max_steps"), "{}", e.0);
     p.solver.max_steps = 1;
     let s = Valve::new(p.clone()).unwrap().solver_settings();
     assert_eq!((s.rtol, s.max_steps, s.land_on_communication_points), (3e-7, 1, true));

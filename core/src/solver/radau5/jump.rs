@@ -23,7 +23,9 @@
 //! Jacobian and the factors kept, and the error test rejects if it must. A larger jump
 //! (a step of the input from a settled state, where the steps are long) would cost a
 //! series of rejections: it restarts from a small step, as
-//! [`discontinuity`](Radau5::discontinuity) does.
+//! [`discontinuity`](Radau5::discontinuity) does. The estimate costs the new point's
+//! right-hand side, which the next step needs anyway, and one real solve with the
+//! factors at hand.
 //!
 //! A carried jump ends the step-size history of Gustafsson's predictive controller, as a
 //! new call of RADAU5 would: the first step's error is the jump's transient, and from the
@@ -32,9 +34,7 @@
 //! time, so the first step after a jump starts at the size the error control proposed
 //! after the previous jump's first step (never above the current proposal): a size that
 //! the controller corrects each time, up as well as down, where keeping the size of the
-//! last accepted first step would repeat one cut step forever. The estimate costs the new point's
-//! right-hand side, which the next step needs anyway, and one real solve with the
-//! factors at hand.
+//! last accepted first step would repeat one cut step forever.
 
 use super::*;
 
